@@ -1,0 +1,116 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled as well: PCL's CMake config pulls in VTK, whose targets name MPI::MPI_C.
+project(bodyspace VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(BODYSPACE_WERROR "Treat compiler warnings as errors" OFF)
+option(BODYSPACE_NATIVE "Tune for the building machine (-march=native)" ON)
+option(BODYSPACE_BUILD_TESTS "Build the test suite" ON)
+option(BODYSPACE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(BODYSPACE_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(BODYSPACE_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+# ---- System packages (Debian 12) -------------------------------------------------------------
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io filters segmentation search kdtree
+             sample_consensus registration features)
+find_package(urdfdom REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+# SuiteSparse 5.12 ships no CMake config.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+add_library(bodyspace_cholmod INTERFACE)
+target_include_directories(bodyspace_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(bodyspace_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
+
+# PCL exports plain variables; wrap them in one target so folders link it like the others.
+add_library(bodyspace_pcl INTERFACE)
+target_include_directories(bodyspace_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+target_link_libraries(bodyspace_pcl INTERFACE ${PCL_LIBRARIES})
+target_compile_definitions(bodyspace_pcl INTERFACE ${PCL_DEFINITIONS})
+
+# Where the built-in reference cell lives; BODYSPACE_DATA_DIR in the environment overrides it.
+set(BODYSPACE_DATA_DIR "${CMAKE_SOURCE_DIR}/hw/data")
+
+# Code version stamped into every manifest.
+execute_process(COMMAND git describe --always --dirty --tags
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE BODYSPACE_GIT_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT BODYSPACE_GIT_VERSION)
+  set(BODYSPACE_GIT_VERSION "unknown")
+endif()
+
+# ---- Helpers -------------------------------------------------------------------------------
+# bodyspace_folder_library(<folder> DEPS ...): one static library per source folder from the
+# folder's *.cc files; *_command.cc files become stage executables bodyspace-<stage>.
+function(bodyspace_folder_library folder)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+  file(GLOB commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cc)
+  if(commands)
+    list(REMOVE_ITEM sources ${commands})
+  endif()
+  set(target bodyspace_${folder})
+  if(sources)
+    add_library(${target} STATIC ${sources})
+    target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${target} PUBLIC ${ARG_DEPS})
+  else()
+    # A folder whose code has not landed yet still takes part in the dependency graph.
+    add_library(${target} INTERFACE)
+    target_include_directories(${target} INTERFACE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${target} INTERFACE ${ARG_DEPS})
+  endif()
+  foreach(cmd ${commands})
+    get_filename_component(name ${cmd} NAME_WE)
+    string(REGEX REPLACE "_command$" "" stage ${name})
+    string(REPLACE "_" "-" stage ${stage})
+    add_executable(bodyspace-${stage} ${cmd})
+    target_link_libraries(bodyspace-${stage} PRIVATE ${target})
+    set_property(GLOBAL APPEND PROPERTY BODYSPACE_STAGES bodyspace-${stage})
+  endforeach()
+endfunction()
+
+add_subdirectory(io)
+add_subdirectory(hw)
+add_subdirectory(learn)
+add_subdirectory(datasets)
+add_subdirectory(perception)
+add_subdirectory(plan)
+
+if(BODYSPACE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_custom_target(benchmarks)
+endif()
+
+if(BODYSPACE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+

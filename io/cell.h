@@ -1,0 +1,71 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "io/catalogue.h"
+
+namespace bodyspace::io {
+
+inline constexpr const char* kCellFormat = "bodyspace.cell/1";
+
+// One arm of the cell as the cell file describes it. Angles in rad, lengths in m.
+struct ArmDescription {
+  std::string name;                 // "tx90l"
+  std::string urdf;                 // absolute path (resolved relative to the cell file)
+  Eigen::Vector3d base_position = Eigen::Vector3d::Zero();  // world_from_base translation
+  double base_yaw = 0.0;                                     // world_from_base rotation about z
+  Eigen::Matrix<double, 6, 1> home = Eigen::Matrix<double, 6, 1>::Zero();
+  // The working joint ranges of the arm's one posture; babbling, the learnt models and
+  // reachability all live inside them.
+  Eigen::Matrix<double, 6, 1> work_lower = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 1> work_upper = Eigen::Matrix<double, 6, 1>::Zero();
+
+  Eigen::Isometry3d WorldFromBase() const;
+};
+
+// The tray: its top surface is world z = 0; the reachable volume extends up to `max_height`.
+struct TrayDescription {
+  Eigen::Vector2d min_xy = Eigen::Vector2d(-0.20, -0.30);
+  Eigen::Vector2d max_xy = Eigen::Vector2d(0.50, 0.50);
+  double max_height = 0.35;
+  double thickness = 0.05;  // for rendering and collision: the tray slab below z = 0
+};
+
+// A pinhole RGB-D camera. camera frame: x right, y down, z forward (OpenCV convention).
+struct CameraDescription {
+  int width = 640;
+  int height = 480;
+  double fx = 525.0, fy = 525.0, cx = 319.5, cy = 239.5;
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+};
+
+struct CellDescription {
+  std::string name;
+  std::string source;  // the cell file's path
+  std::vector<ArmDescription> arms;
+  TrayDescription tray;
+  CameraDescription camera;
+  Catalogue catalogue;
+
+  const ArmDescription& Arm(const std::string& name) const;  // throws Error if unknown
+  std::vector<std::string> ArmNames() const;
+};
+
+// Reads and validates a cell file (format tag, arms non-empty with unique names, URDF files
+// exist, ranges ordered and home inside them, finite numbers, camera intrinsics positive,
+// catalogue entries consistent). Errors name the file and the field.
+CellDescription ReadCellDescription(const std::string& path);
+CellDescription CellDescriptionFromJson(const nlohmann::json& j, const std::string& source);
+nlohmann::json CellDescriptionToJson(const CellDescription& cell);
+
+// The built-in reference cell file: $BODYSPACE_DATA_DIR/reference_cell/cell.json, or the
+// source tree's hw/data when the variable is not set.
+std::string ReferenceCellPath();
+std::string DataDirectory();
+
+}  // namespace bodyspace::io

@@ -1,0 +1,23 @@
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+
+namespace bodyspace::io {
+
+// The common shape of every `bodyspace-<stage>` executable (COLMAP's RunX): `setup` declares
+// the stage's flags on `app` (bound to variables it owns) and returns the function that runs the
+// stage once the flags are parsed. StageMain handles --help, --describe (the one-line summary
+// the front prints), flag errors (exit 2) and Error / std::exception (one line
+// "bodyspace <stage>: error: ..." on stderr, exit 1).
+using StageSetup = std::function<std::function<int()>(CLI::App& app)>;
+int StageMain(int argc, char** argv, const std::string& stage, const std::string& summary,
+              const StageSetup& setup);
+
+// The command line as given, for manifests.
+std::string CommandLine(int argc, char** argv);
+// The command line of the running stage (set by StageMain).
+const std::string& CurrentCommandLine();
+
+}  // namespace bodyspace::io

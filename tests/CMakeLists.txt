@@ -1,0 +1,29 @@
+# One gtest executable per source folder (tests/<folder>/*_test.cc), tests discovered by ctest.
+# Benchmarks: tests/bench/<name>_bench.cc -> bodyspace-bench-<name> (Google Benchmark or a
+# main of its own writing JSON); they are built by `make bench`, never run by ctest.
+include(GoogleTest)
+foreach(folder io hw learn datasets perception plan)
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
+  if(test_sources)
+    add_executable(bodyspace_${folder}_tests ${test_sources})
+    target_link_libraries(bodyspace_${folder}_tests PRIVATE bodyspace_${folder} GTest::gtest
+                          GTest::gtest_main GTest::gmock)
+    target_compile_definitions(bodyspace_${folder}_tests PRIVATE
+      BODYSPACE_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+    gtest_discover_tests(bodyspace_${folder}_tests DISCOVERY_TIMEOUT 60
+                         PROPERTIES ENVIRONMENT "BODYSPACE_QUIET=1")
+  endif()
+endforeach()
+
+if(BODYSPACE_BUILD_BENCHMARKS)
+  file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cc)
+  foreach(src ${bench_sources})
+    get_filename_component(name ${src} NAME_WE)
+    string(REGEX REPLACE "_bench$" "" name ${name})
+    string(REPLACE "_" "-" name ${name})
+    add_executable(bodyspace-bench-${name} EXCLUDE_FROM_ALL ${src})
+    # Benchmarks may use any folder; plan links them all.
+    target_link_libraries(bodyspace-bench-${name} PRIVATE bodyspace_plan benchmark::benchmark)
+    add_dependencies(benchmarks bodyspace-bench-${name})
+  endforeach()
+endif()
