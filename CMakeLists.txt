@@ -19,6 +19,10 @@ option(BODYSPACE_BUILD_TESTS "Build the test suite" ON)
 option(BODYSPACE_BUILD_BENCHMARKS "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# GCC 12's -Wrestrict misfires on std::string concatenation at -O2/-O3 (GCC bug 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 if(BODYSPACE_WERROR)
   add_compile_options(-Werror)
 endif()

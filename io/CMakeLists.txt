@@ -7,3 +7,4 @@ target_compile_definitions(bodyspace_io PRIVATE
 # The front: `bodyspace <stage>` runs bodyspace-<stage> from its own directory (git style).
 add_executable(bodyspace ${CMAKE_CURRENT_SOURCE_DIR}/front/bodyspace_main.cc)
 target_link_libraries(bodyspace PRIVATE bodyspace_io)
+target_compile_definitions(bodyspace PRIVATE BODYSPACE_VERSION="${PROJECT_VERSION}-${BODYSPACE_GIT_VERSION}")

@@ -13,7 +13,7 @@ class JsonFields {
  public:
   JsonFields(const nlohmann::json& j, std::string source, std::string path = "");
 
-  const nlohmann::json& json() const { return j_; }
+  const nlohmann::json& raw() const { return j_; }
   const std::string& path() const { return path_; }
   bool Has(const std::string& key) const;
   JsonFields Child(const std::string& key) const;  // required object

@@ -1,0 +1,142 @@
+#include "io/babble_log.h"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string_view>
+#include <vector>
+
+#include "io/atomic_file.h"
+#include "io/error.h"
+
+namespace bodyspace::io {
+
+void BabbleLog::Resize(int n) {
+  t.resize(n);
+  q.resize(n, 6);
+  tcp.resize(n, 3);
+  flange.resize(n, 3);
+}
+
+namespace {
+
+constexpr int kColumns = 13;
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  return s;
+}
+
+}  // namespace
+
+BabbleLog ReadBabbleLog(std::istream& in, const std::string& source,
+                        const std::optional<JointBounds>& bounds) {
+  std::string line;
+  if (!std::getline(in, line)) throw Error(source + ": empty file, expected a babbling log header");
+  if (Trim(line) != kBabbleColumns) {
+    throw Error(source + ":1: header must be exactly \"" + std::string(kBabbleColumns) +
+                "\", got \"" + std::string(Trim(line)) + "\"");
+  }
+  std::vector<double> values;
+  values.reserve(1 << 16);
+  int line_no = 1;
+  double last_t = -INFINITY;
+  static const char* kNames[kColumns] = {"t",     "q1",    "q2",    "q3",       "q4",
+                                         "q5",    "q6",    "tcp_x", "tcp_y",    "tcp_z",
+                                         "flange_x", "flange_y", "flange_z"};
+  while (std::getline(in, line)) {
+    ++line_no;
+    std::string_view rest = Trim(line);
+    if (rest.empty()) continue;
+    const std::string where = source + ":" + std::to_string(line_no);
+    for (int c = 0; c < kColumns; ++c) {
+      const auto comma = rest.find(',');
+      if (c < kColumns - 1 && comma == std::string_view::npos) {
+        throw Error(where + ": expected " + std::to_string(kColumns) + " columns, got " +
+                    std::to_string(c + 1));
+      }
+      std::string_view field = Trim(c < kColumns - 1 ? rest.substr(0, comma) : rest);
+      if (c == kColumns - 1 && field.find(',') != std::string_view::npos) {
+        throw Error(where + ": more than " + std::to_string(kColumns) + " columns");
+      }
+      double v = 0.0;
+      const auto [ptr, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
+      if (ec != std::errc() || ptr != field.data() + field.size()) {
+        throw Error(where + ": column " + kNames[c] + ": \"" + std::string(field) +
+                    "\" is not a number");
+      }
+      if (!std::isfinite(v)) throw Error(where + ": column " + kNames[c] + " is NaN or infinite");
+      if (c >= 1 && c <= 6) {
+        if (std::abs(v) > 2 * M_PI) {
+          throw Error(where + ": " + kNames[c] + " = " + std::string(field) +
+                      " beyond +-2 pi (joint angles must be radians)");
+        }
+        if (bounds && (v < bounds->lower[c - 1] - 1e-9 || v > bounds->upper[c - 1] + 1e-9)) {
+          std::ostringstream s;
+          s << where << ": " << kNames[c] << " = " << v << " rad outside the joint range ["
+            << bounds->lower[c - 1] << ", " << bounds->upper[c - 1] << "]";
+          throw Error(s.str());
+        }
+      } else if (c >= 7 && std::abs(v) > 10.0) {
+        throw Error(where + ": " + kNames[c] + " = " + std::string(field) +
+                    " more than 10 m from the origin (positions must be metres)");
+      }
+      if (c == 0) {
+        if (v < last_t) throw Error(where + ": time goes backwards");
+        last_t = v;
+      }
+      values.push_back(v);
+      if (c < kColumns - 1) rest = rest.substr(comma + 1);
+    }
+  }
+  if (in.bad()) throw Error(source + ": read error");
+  const int n = static_cast<int>(values.size() / kColumns);
+  if (n == 0) throw Error(source + ": no samples after the header");
+  BabbleLog log;
+  log.Resize(n);
+  for (int i = 0; i < n; ++i) {
+    const double* row = values.data() + static_cast<std::size_t>(i) * kColumns;
+    log.t[i] = row[0];
+    for (int k = 0; k < 6; ++k) log.q(i, k) = row[1 + k];
+    for (int k = 0; k < 3; ++k) log.tcp(i, k) = row[7 + k];
+    for (int k = 0; k < 3; ++k) log.flange(i, k) = row[10 + k];
+  }
+  return log;
+}
+
+BabbleLog ReadBabbleLog(const std::string& path, const std::optional<JointBounds>& bounds) {
+  std::ifstream in(path);
+  if (!in) {
+    ReadFile(path);  // throws the precise reason (missing, directory, permissions)
+    throw Error(path + ": cannot open");
+  }
+  return ReadBabbleLog(in, path, bounds);
+}
+
+void WriteBabbleLog(std::ostream& out, const BabbleLog& log) {
+  std::string buf;
+  buf.reserve(static_cast<std::size_t>(log.size()) * 200 + 128);
+  buf += kBabbleColumns;
+  buf += '\n';
+  char num[32];
+  auto put = [&](double v, char sep) {
+    const auto r = std::to_chars(num, num + sizeof num, v);
+    buf.append(num, r.ptr);
+    buf += sep;
+  };
+  for (int i = 0; i < log.size(); ++i) {
+    put(log.t[i], ',');
+    for (int k = 0; k < 6; ++k) put(log.q(i, k), ',');
+    for (int k = 0; k < 3; ++k) put(log.tcp(i, k), ',');
+    for (int k = 0; k < 3; ++k) put(log.flange(i, k), k == 2 ? '\n' : ',');
+  }
+  out << buf;
+}
+
+void WriteBabbleLog(const std::string& path, const BabbleLog& log) {
+  WriteFileAtomic(path, [&](std::ostream& out) { WriteBabbleLog(out, log); });
+}
+
+}  // namespace bodyspace::io
