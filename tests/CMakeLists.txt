@@ -6,8 +6,10 @@ foreach(folder io hw learn datasets perception plan)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
   if(test_sources)
     add_executable(bodyspace_${folder}_tests ${test_sources})
-    target_link_libraries(bodyspace_${folder}_tests PRIVATE bodyspace_${folder} GTest::gtest
-                          GTest::gtest_main GTest::gmock)
+    # Tests may build their fixtures with the layers below and beside their folder (a learn
+    # test compares with hw's true kinematics, for instance).
+    target_link_libraries(bodyspace_${folder}_tests PRIVATE bodyspace_${folder} bodyspace_datasets
+                          bodyspace_hw bodyspace_io GTest::gtest GTest::gtest_main GTest::gmock)
     target_compile_definitions(bodyspace_${folder}_tests PRIVATE
       BODYSPACE_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
     gtest_discover_tests(bodyspace_${folder}_tests DISCOVERY_TIMEOUT 60
