@@ -1,0 +1,76 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+
+#include "hw/cell.h"
+#include "io/babble_log.h"
+
+namespace bodyspace::datasets {
+
+// Where a babbling sample counts: the TCP inside a box over the tray with the gripper axis
+// within a cone around straight down.
+struct BabbleVolume {
+  std::optional<Eigen::Vector2d> min_xy;  // m; default: the tray's footprint
+  std::optional<Eigen::Vector2d> max_xy;  // m
+  double min_z = 0.0;                     // m above the tray surface
+  double max_z = 0.35;                    // m
+  double cone = 30.0 * M_PI / 180.0;      // rad, gripper axis from straight down
+};
+
+// Random motor babbling as a real arm does it: continuous point-to-point joint moves between
+// random goal configurations, sampled at a fixed rate. Goals are drawn uniformly in the arm's
+// working joint ranges and kept when their TCP lies in the babbling volume within the cone, so
+// the arm keeps returning to the tray while the path between goals explores the joint space
+// around it. Every commanded configuration, goals and the interpolated path at <= 1 deg per
+// step, keeps all links clear of the table under the tray.
+struct BabbleOptions {
+  std::string arm;                     // name in the cell
+  int samples = 10000;                 // kept samples to record
+  unsigned seed = 1;                   // random seed; equal seeds give equal logs
+  double sample_rate = 10.0;           // Hz, the controller's logging rate
+  double speed_override = 0.3;         // fraction of the URDF velocity limits
+  double acceleration_override = 0.3;  // fraction of the nominal acceleration limits
+  BabbleVolume volume;
+  double tracking_noise = 0.0;    // m, sigma of Gaussian noise on the recorded TCP and flange
+  double table_clearance = 0.005;  // m, every link capsule above the table by at least this
+  // Share of goals that must lie in the volume; the rest are free goals in the working range
+  // (still clear of the table), which spread the wrist configurations.
+  double goal_in_volume_share = 1.0;
+  int max_goal_draws = 100000;  // per goal, before giving up (volume unreachable)
+  bool show_progress = true;
+
+  bool IsValid(std::string* error) const;
+};
+
+enum class BabbleStatus { kSuccess, kInvalidOptions, kVolumeUnreachable };
+const char* ToString(BabbleStatus status);
+
+struct BabbleSummary {
+  BabbleStatus status = BabbleStatus::kInvalidOptions;
+  std::string message;
+  std::string arm;
+  int samples = 0;              // kept
+  int samples_seen = 0;         // sampled along the moves
+  int moves = 0;
+  int goals_rejected = 0;       // drawn but outside the volume or in the table
+  int paths_rejected = 0;       // goals whose path to them would touch the table
+  double simulated_time = 0.0;  // s of arm motion
+  double wall_time = 0.0;       // s
+  Eigen::Vector3d tcp_min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tcp_max = Eigen::Vector3d::Zero();
+
+  bool IsSuccess() const { return status == BabbleStatus::kSuccess; }
+  std::string BriefReport() const;
+  std::string FullReport() const;
+};
+
+// Runs the babbling of one arm of `cell`; fills `log` with the kept samples in time order.
+BabbleSummary RunBabble(const hw::Cell& cell, const BabbleOptions& options, io::BabbleLog* log);
+
+// Whether a sample would be kept (TCP in the volume, within the cone).
+bool InBabbleVolume(const hw::Cell& cell, const BabbleVolume& volume, const Eigen::Vector3d& tcp,
+                    const Eigen::Vector3d& tool_axis);
+
+}  // namespace bodyspace::datasets
