@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,7 @@ struct LinkCapsule {
   Eigen::Vector3d a = Eigen::Vector3d::Zero();
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   double radius = 0.0;
-  std::string name;  // e.g. "link_3", "gripper_palm", "gripper_fingers"
+  std::string name;  // the URDF collision's name, e.g. "forearm", "gripper_palm"
 };
 
 // A capsule placed in some frame (world or base).
@@ -29,59 +30,157 @@ struct Capsule {
 // The true kinematics of one 6-axis serial arm, loaded from its URDF through urdfdom. All
 // frames are relative to the robot's base_link. This is the ground truth the simulator and
 // reachability judge with; the learnt models never come here.
+//
+// The URDF must hold one chain from its root link through exactly six revolute joints to a
+// link called `tcp`, with a link called `tool0` (preferred) or `flange` between the sixth joint
+// and the tcp; all other joints on the chain are fixed and are folded into the origins. The
+// frame called "flange" here is tool0's (ROS-Industrial, REP 199): its origin is the flange
+// point and its z axis the gripper's approach axis.
+//
+// Forward kinematics multiplies precomputed fixed origins by the joint rotations (specialised
+// for principal axes); the fast paths (ForwardKinematics into a Frames array, EndPointsAt,
+// EvaluateScrews) do not allocate. The object is immutable after loading and safe to share
+// between threads.
 class RobotModel {
  public:
-  // Parses `urdf_path`; the chain runs from base_link through the six revolute joints to the
-  // flange and the `tcp` frame. Throws Error naming the file on anything unexpected.
+  static constexpr int kNumJoints = 6;
+  // Frames of link_names(): base_link, link_1..link_6, flange, tcp.
+  static constexpr int kNumFrames = 9;
+  static constexpr int kBaseFrame = 0;
+  static constexpr int kWristFrame = 5;  // link_5: its origin is joint 5's (the wrist point)
+  static constexpr int kFlangeFrame = 7;
+  static constexpr int kTcpFrame = 8;
+  using Frames = std::array<Eigen::Isometry3d, kNumFrames>;
+
+  // Acceleration limits are not in URDF: each joint may reach its velocity limit in this time
+  // (s), a nominal value for Stäubli arms at full dynamics; plan with an override below 1.
+  static constexpr double kNominalTimeToMaxVelocity = 0.25;
+
+  // Parses `urdf_path`; throws Error naming the file on anything unexpected (unreadable file,
+  // XML or URDF syntax, a chain without six revolute joints, missing tcp/tool0 frames,
+  // missing or disordered limits, unsupported collision geometry).
   static RobotModel FromUrdfFile(const std::string& urdf_path);
+  // `source` names the text in error messages (usually the file it came from).
   static RobotModel FromUrdfString(const std::string& xml, const std::string& source);
 
   const std::string& name() const { return name_; }
+  const std::string& source() const { return source_; }
   const std::vector<std::string>& joint_names() const { return joint_names_; }
   // Links whose frames ForwardKinematics returns: base_link, link_1..link_6, flange, tcp.
   const std::vector<std::string>& link_names() const { return link_names_; }
   const Joints& lower() const { return lower_; }            // rad
   const Joints& upper() const { return upper_; }            // rad
   const Joints& max_velocity() const { return velocity_; }  // rad/s
-  // Acceleration limits are not in URDF; a nominal value per joint (rad/s^2).
+  // Acceleration limits are not in URDF; velocity / kNominalTimeToMaxVelocity (rad/s^2).
   const Joints& max_acceleration() const { return acceleration_; }
   double tcp_offset() const { return tcp_offset_; }  // m beyond the flange along its z axis
 
   // base_from_link for every link of link_names(), in that order.
   std::vector<Eigen::Isometry3d> ForwardKinematics(const Joints& q) const;
+  // The same without allocating (the hot path of babbling and the simulator).
+  void ForwardKinematics(const Joints& q, Frames* base_from_link) const;
   Eigen::Isometry3d BaseFromTcp(const Joints& q) const;
   Eigen::Isometry3d BaseFromFlange(const Joints& q) const;
-  // Origins of the joint-5 (wrist) and joint-6 frames, base frame: the distal points the
-  // planner's collision anticipation uses.
+
+  // The distal points that babbling, the simulator and the planner's collision anticipation
+  // need, computed in one pass without the link frames (base frame).
+  struct EndPoints {
+    Eigen::Vector3d tcp = Eigen::Vector3d::Zero();
+    Eigen::Vector3d flange = Eigen::Vector3d::Zero();      // the flange point = joint 6's origin
+    Eigen::Vector3d tool_axis = Eigen::Vector3d::UnitZ();  // flange z: the approach axis
+    Eigen::Vector3d wrist = Eigen::Vector3d::Zero();       // joint 5's origin
+  };
+  EndPoints EndPointsAt(const Joints& q) const;
+
+  // Origin of the joint-5 (wrist) frame, base frame. The joint-6 frame's origin is the flange
+  // point, BaseFromFlange(q).translation() (the flange frames only rotate link_6).
   Eigen::Vector3d WristPoint(const Joints& q) const;
+
+  // Every joint's axis and a point on it, plus the TCP pose (base frame): what Jacobians of
+  // the TCP position and of the tool axis are built from. No allocation.
+  struct Screws {
+    std::array<Eigen::Vector3d, kNumJoints> origin;  // joint i's frame origin (on its axis)
+    std::array<Eigen::Vector3d, kNumJoints> axis;    // unit
+    Eigen::Isometry3d base_from_tcp = Eigen::Isometry3d::Identity();
+  };
+  void EvaluateScrews(const Joints& q, Screws* screws) const;
+
   // Geometric Jacobian of the TCP (linear velocity of the TCP origin; angular velocity) in the
   // base frame.
   Jacobian6 TcpJacobian(const Joints& q) const;
 
   bool WithinLimits(const Joints& q, double tolerance = 1e-9) const;
   // Name and amount of the first violated limit, empty when none.
-  std::string LimitViolation(const Joints& q) const;
+  std::string LimitViolation(const Joints& q, double tolerance = 1e-9) const;
 
-  // Collision capsules of the links and the gripper, from the URDF collision geometry.
+  // Collision capsules of the links and the gripper, from the URDF collision geometry: a
+  // cylinder becomes the capsule around its axis segment (full length, same radius), a box a
+  // capsule along its longest side (full length) with radius half the diagonal of the other two
+  // sides, a sphere a capsule of zero length. Each capsule contains its shape.
   const std::vector<LinkCapsule>& capsules() const { return capsules_; }
   // The capsules placed in the base frame at configuration q.
   std::vector<Capsule> CapsulesAt(const Joints& q) const;
   std::vector<Capsule> CapsulesAt(const std::vector<Eigen::Isometry3d>& base_from_link) const;
+  // Capsule i placed with the given frames (no allocation).
+  Capsule CapsuleAt(int i, const Frames& base_from_link) const;
+
+  // Links a and b (indices into link_names()) are adjacent when a joint connects them or when
+  // every link between them has zero length (its two joint origins coincide, as link_3 between
+  // the elbow joints j3 and j4, or link_6 between j6 and the flange): their capsules overlap by
+  // design and touch through the joint, so self-collision tests skip such pairs. A link is
+  // adjacent to itself. For the reference arms the adjacent pairs are (k, k+1), (link_2,
+  // link_4) and (link_5, flange) [the gripper rides on the flange frame], plus (base_link,
+  // link_2) on the RX130B, whose j2 sits at j1's origin.
+  bool AdjacentLinks(int a, int b) const;
+  // Capsules i and j (indices into capsules()) belong to adjacent links.
+  bool AdjacentCapsules(int i, int j) const;
+
+  // Geometry for quick reachability rejects, derived from the chain at load time.
+  struct ReachGeometry {
+    // Joint 2's origin circles joint 1's axis (base frame): centre, axis, radius.
+    Eigen::Vector3d shoulder_centre = Eigen::Vector3d::Zero();
+    Eigen::Vector3d shoulder_axis = Eigen::Vector3d::UnitZ();
+    double shoulder_radius = 0.0;
+    // Upper bounds over all configurations (triangle inequality on the origins), m.
+    double max_shoulder_to_wrist = 0.0;  // joint 2's origin to joint 5's
+    double max_shoulder_to_tcp = 0.0;    // joint 2's origin to the TCP
+    // True when the TCP always lies on the tool axis through the wrist point, at
+    // `wrist_to_tcp` along it (a spherical wrist with the TCP on j6's axis, as both Stäublis).
+    bool tcp_on_wrist_axis = false;
+    double wrist_to_tcp = 0.0;  // m
+  };
+  const ReachGeometry& reach_geometry() const { return reach_; }
+  // A lower bound on the distance from `point` (base frame) to joint 2's origin circle.
+  double DistanceToShoulderCircle(const Eigen::Vector3d& point) const;
 
  private:
+  // How a joint rotation is applied: about +-x, +-y, +-z (fast) or a general unit axis.
+  enum class AxisKind { kX, kY, kZ, kGeneral };
   struct JointSpec {
-    Eigen::Isometry3d parent_from_joint;  // fixed origin transform
-    Eigen::Vector3d axis;                 // in the joint frame
+    Eigen::Matrix3d origin_rotation = Eigen::Matrix3d::Identity();  // parent_from_joint
+    Eigen::Vector3d origin_translation = Eigen::Vector3d::Zero();
+    bool origin_rotates = false;  // false: origin_rotation is the identity (skipped)
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit, in the joint frame
+    AxisKind kind = AxisKind::kGeneral;
+    double sign = 1.0;  // for the principal kinds: the axis is sign * e_k
   };
+  // Applies joint i at angle qi: (R, p) = (R, p) * origin_i * Rot(axis_i, qi).
+  void ApplyJoint(int i, double qi, Eigen::Matrix3d* rotation, Eigen::Vector3d* position) const;
+  void ComputeDerivedData();
+
   std::string name_;
+  std::string source_;
   std::vector<std::string> joint_names_;
   std::vector<std::string> link_names_;
-  std::vector<JointSpec> joints_;  // the six revolute joints
+  std::array<JointSpec, kNumJoints> joints_;  // the six revolute joints
   Eigen::Isometry3d link6_from_flange_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d flange_from_tcp_ = Eigen::Isometry3d::Identity();
-  Joints lower_, upper_, velocity_, acceleration_;
+  Joints lower_ = Joints::Zero(), upper_ = Joints::Zero(), velocity_ = Joints::Zero(),
+         acceleration_ = Joints::Zero();
   double tcp_offset_ = 0.0;
   std::vector<LinkCapsule> capsules_;
+  std::array<std::array<bool, kNumFrames>, kNumFrames> adjacent_links_{};
+  ReachGeometry reach_;
 };
 
 }  // namespace bodyspace::hw

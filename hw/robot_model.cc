@@ -1,0 +1,525 @@
+#include "hw/robot_model.h"
+
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <algorithm>
+#include <cassert>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+#include "io/error.h"
+
+namespace bodyspace::hw {
+namespace {
+
+Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() =
+      Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
+          .normalized()
+          .toRotationMatrix();
+  t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  return t;
+}
+
+std::string JointTypeName(int type) {
+  switch (type) {
+    case urdf::Joint::REVOLUTE:
+      return "revolute";
+    case urdf::Joint::CONTINUOUS:
+      return "continuous";
+    case urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case urdf::Joint::FLOATING:
+      return "floating";
+    case urdf::Joint::PLANAR:
+      return "planar";
+    case urdf::Joint::FIXED:
+      return "fixed";
+    default:
+      return "unknown";
+  }
+}
+
+std::string FormatNumber(double v) {
+  std::ostringstream out;
+  out.precision(6);
+  out << v;
+  return out.str();
+}
+
+// urdfdom reports why it rejected a file only through console_bridge; collect those lines so
+// the Error can carry them instead of leaving them on stderr. console_bridge's handler is
+// global, hence the lock (URDFs are parsed once per load, never in a hot path).
+class CapturingOutputHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level < console_bridge::CONSOLE_BRIDGE_LOG_WARN) return;
+    if (!text_.empty()) text_ += "; ";
+    text_ += text;
+  }
+  const std::string& text() const { return text_; }
+
+ private:
+  std::string text_;
+};
+
+urdf::ModelInterfaceSharedPtr ParseWithMessages(const std::string& xml, std::string* messages) {
+  static std::mutex mutex;
+  std::lock_guard<std::mutex> lock(mutex);
+  CapturingOutputHandler handler;
+  console_bridge::OutputHandler* previous = console_bridge::getOutputHandler();
+  console_bridge::useOutputHandler(&handler);
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(xml);
+  } catch (const std::exception& e) {
+    handler.log(e.what(), console_bridge::CONSOLE_BRIDGE_LOG_ERROR, "", 0);
+    model.reset();
+  }
+  console_bridge::useOutputHandler(previous);
+  *messages = handler.text();
+  return model;
+}
+
+}  // namespace
+
+RobotModel RobotModel::FromUrdfFile(const std::string& urdf_path) {
+  std::ifstream in(urdf_path, std::ios::binary);
+  if (!in) {
+    throw Error(urdf_path + ": cannot open the URDF file (" + std::strerror(errno) + ")");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw Error(urdf_path + ": cannot read the URDF file");
+  return FromUrdfString(text.str(), urdf_path);
+}
+
+RobotModel RobotModel::FromUrdfString(const std::string& xml, const std::string& source) {
+  const auto fail = [&](const std::string& what) -> Error { return Error(source + ": " + what); };
+  if (xml.find_first_not_of(" \t\r\n") == std::string::npos) throw fail("the URDF is empty");
+  std::string messages;
+  const urdf::ModelInterfaceSharedPtr model = ParseWithMessages(xml, &messages);
+  if (!model) {
+    throw fail("not a valid URDF" +
+               (messages.empty() ? std::string() : " (urdfdom: " + messages + ")"));
+  }
+  const urdf::LinkConstSharedPtr root = model->getRoot();
+  if (!root) throw fail("the URDF has no root link");
+  const urdf::LinkConstSharedPtr tcp = model->getLink("tcp");
+  if (!tcp) throw fail("no link named 'tcp' (the tool centre point frame)");
+
+  // The chain from the root to the tcp, root first.
+  std::vector<urdf::JointConstSharedPtr> chain;
+  for (urdf::LinkConstSharedPtr link = tcp; link != root;) {
+    const urdf::JointConstSharedPtr joint = link->parent_joint;
+    if (!joint) throw fail("link '" + link->name + "' has no parent joint");
+    chain.push_back(joint);
+    link = model->getLink(joint->parent_link_name);
+    if (!link) throw fail("joint '" + joint->name + "' names an unknown parent link");
+  }
+  std::reverse(chain.begin(), chain.end());
+
+  RobotModel m;
+  m.name_ = model->getName();
+  m.source_ = source;
+  m.link_names_.push_back(root->name);
+
+  // Where each URDF link sits: (frame index, frame_from_link).
+  std::map<std::string, std::pair<int, Eigen::Isometry3d>> placement;
+  placement[root->name] = {0, Eigen::Isometry3d::Identity()};
+
+  const bool has_tool0 = model->getLink("tool0") != nullptr;
+  const std::string flange_link = has_tool0 ? "tool0" : "flange";
+  int frame = 0;                                                      // current frame index
+  Eigen::Isometry3d frame_from_here = Eigen::Isometry3d::Identity();  // accumulated fixed joints
+  bool flange_found = false;
+  std::vector<std::string> revolute_names;
+  for (const urdf::JointConstSharedPtr& joint : chain) {
+    const Eigen::Isometry3d origin = ToIsometry(joint->parent_to_joint_origin_transform);
+    if (joint->type == urdf::Joint::FIXED) {
+      frame_from_here = frame_from_here * origin;
+      if (joint->child_link_name == flange_link && frame == kNumJoints && !flange_found) {
+        m.link6_from_flange_ = frame_from_here;
+        frame = kFlangeFrame;
+        frame_from_here.setIdentity();
+        flange_found = true;
+      } else if (joint->child_link_name == "tcp") {
+        if (!flange_found) {
+          throw fail("no '" + flange_link + "' link between the sixth revolute joint and 'tcp'");
+        }
+        m.flange_from_tcp_ = frame_from_here;
+        frame = kTcpFrame;
+        frame_from_here.setIdentity();
+      }
+      placement[joint->child_link_name] = {frame, frame_from_here};
+      continue;
+    }
+    if (joint->type != urdf::Joint::REVOLUTE) {
+      throw fail("joint '" + joint->name + "' is " + JointTypeName(joint->type) +
+                 "; the chain to 'tcp' may hold only revolute joints with limits and fixed "
+                 "joints");
+    }
+    if (frame >= kNumJoints || flange_found) {
+      throw fail("more than six revolute joints between '" + root->name + "' and 'tcp' (the " +
+                 "seventh is '" + joint->name + "')");
+    }
+    const int i = frame;  // index of this joint, 0-based
+    JointSpec& spec = m.joints_[i];
+    const Eigen::Isometry3d parent_from_joint = frame_from_here * origin;
+    spec.origin_translation = parent_from_joint.translation();
+    spec.origin_rotation = parent_from_joint.linear();
+    spec.origin_rotates = !spec.origin_rotation.isIdentity(1e-15);
+    const Eigen::Vector3d axis(joint->axis.x, joint->axis.y, joint->axis.z);
+    if (!axis.allFinite() || axis.norm() < 1e-9) {
+      throw fail("joint '" + joint->name + "' has a zero or invalid axis");
+    }
+    spec.axis = axis.normalized();
+    spec.kind = AxisKind::kGeneral;
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(std::abs(spec.axis[k]) - 1.0) < 1e-15) {
+        spec.kind = static_cast<AxisKind>(k);
+        spec.sign = spec.axis[k] > 0 ? 1.0 : -1.0;
+      }
+    }
+    if (!joint->limits) throw fail("joint '" + joint->name + "' has no <limit>");
+    const urdf::JointLimits& limits = *joint->limits;
+    if (!std::isfinite(limits.lower) || !std::isfinite(limits.upper) ||
+        !(limits.lower < limits.upper)) {
+      throw fail("joint '" + joint->name + "': limits must be finite with lower < upper, got " +
+                 FormatNumber(limits.lower) + " .. " + FormatNumber(limits.upper) + " rad");
+    }
+    if (!std::isfinite(limits.velocity) || !(limits.velocity > 0)) {
+      throw fail("joint '" + joint->name + "': velocity limit must be > 0 rad/s, got " +
+                 FormatNumber(limits.velocity));
+    }
+    m.lower_[i] = limits.lower;
+    m.upper_[i] = limits.upper;
+    m.velocity_[i] = limits.velocity;
+    revolute_names.push_back(joint->name);
+    frame = i + 1;
+    frame_from_here.setIdentity();
+    m.link_names_.push_back(joint->child_link_name);
+    placement[joint->child_link_name] = {frame, frame_from_here};
+  }
+  if (static_cast<int>(revolute_names.size()) != kNumJoints) {
+    std::string names;
+    for (const auto& n : revolute_names) names += (names.empty() ? "" : ", ") + n;
+    throw fail("expected 6 revolute joints between '" + root->name + "' and 'tcp', found " +
+               std::to_string(revolute_names.size()) + (names.empty() ? "" : " (" + names + ")"));
+  }
+  if (frame != kTcpFrame) throw fail("'tcp' must follow the flange frame through fixed joints");
+  m.joint_names_ = revolute_names;
+  m.link_names_.push_back("flange");
+  m.link_names_.push_back("tcp");
+
+  // Links hanging off the chain (a gripper body, a camera mount) must be fixed to it.
+  std::vector<urdf::LinkConstSharedPtr> pending;
+  for (const auto& [name, where] : placement) pending.push_back(model->getLink(name));
+  while (!pending.empty()) {
+    const urdf::LinkConstSharedPtr link = pending.back();
+    pending.pop_back();
+    const auto [link_frame, frame_from_link] = placement.at(link->name);
+    for (const urdf::JointSharedPtr& joint : link->child_joints) {
+      if (placement.count(joint->child_link_name)) continue;
+      if (joint->type != urdf::Joint::FIXED) {
+        throw fail("joint '" + joint->name + "' (" + JointTypeName(joint->type) +
+                   ") branches off the chain to 'tcp'; only fixed branches are supported");
+      }
+      placement[joint->child_link_name] = {
+          link_frame, frame_from_link * ToIsometry(joint->parent_to_joint_origin_transform)};
+      pending.push_back(model->getLink(joint->child_link_name));
+    }
+  }
+
+  // Collision geometry -> capsules, in chain order for reproducible indices.
+  std::vector<std::pair<int, std::string>> ordered;
+  for (const auto& [name, where] : placement) ordered.emplace_back(where.first, name);
+  std::sort(ordered.begin(), ordered.end());
+  for (const auto& [link_frame, link_name] : ordered) {
+    const urdf::LinkConstSharedPtr link = model->getLink(link_name);
+    const Eigen::Isometry3d& frame_from_link = placement.at(link_name).second;
+    const auto& collisions = link->collision_array;
+    for (size_t k = 0; k < collisions.size(); ++k) {
+      const urdf::CollisionSharedPtr& collision = collisions[k];
+      if (!collision || !collision->geometry) continue;
+      LinkCapsule capsule;
+      capsule.link = link_frame;
+      capsule.name = !collision->name.empty() ? collision->name
+                     : collisions.size() == 1 ? link_name
+                                              : link_name + "_" + std::to_string(k);
+      const Eigen::Isometry3d frame_from_shape = frame_from_link * ToIsometry(collision->origin);
+      Eigen::Vector3d half = Eigen::Vector3d::Zero();  // half segment in the shape's frame
+      const urdf::Geometry& geometry = *collision->geometry;
+      if (geometry.type == urdf::Geometry::CYLINDER) {
+        const auto& cylinder = static_cast<const urdf::Cylinder&>(geometry);
+        half = Eigen::Vector3d(0, 0, 0.5 * cylinder.length);
+        capsule.radius = cylinder.radius;
+      } else if (geometry.type == urdf::Geometry::BOX) {
+        const auto& box = static_cast<const urdf::Box&>(geometry);
+        const Eigen::Vector3d size(box.dim.x, box.dim.y, box.dim.z);
+        int longest = 0;
+        size.maxCoeff(&longest);
+        half[longest] = 0.5 * size[longest];
+        const double s1 = size[(longest + 1) % 3], s2 = size[(longest + 2) % 3];
+        capsule.radius = 0.5 * std::hypot(s1, s2);
+      } else if (geometry.type == urdf::Geometry::SPHERE) {
+        capsule.radius = static_cast<const urdf::Sphere&>(geometry).radius;
+      } else {
+        throw fail("link '" + link_name + "': collision '" + capsule.name +
+                   "' is a mesh; only cylinders, boxes and spheres become capsules");
+      }
+      if (!std::isfinite(capsule.radius) || capsule.radius <= 0 || !half.allFinite()) {
+        throw fail("link '" + link_name + "': collision '" + capsule.name +
+                   "' has a non-positive or invalid size");
+      }
+      capsule.a = frame_from_shape * (-half);
+      capsule.b = frame_from_shape * half;
+      m.capsules_.push_back(capsule);
+    }
+  }
+  m.ComputeDerivedData();
+  return m;
+}
+
+void RobotModel::ComputeDerivedData() {
+  acceleration_ = velocity_ / kNominalTimeToMaxVelocity;
+  tcp_offset_ = flange_from_tcp_.translation().z();
+
+  // Length of each frame's link: the distance from its origin to the next frame's origin.
+  std::array<double, kNumFrames> link_length{};
+  for (int k = 0; k < kNumJoints; ++k) link_length[k] = joints_[k].origin_translation.norm();
+  link_length[kNumJoints] = link6_from_flange_.translation().norm();
+  link_length[kFlangeFrame] = flange_from_tcp_.translation().norm();
+  link_length[kTcpFrame] = 0.0;
+  constexpr double kZeroLength = 1e-6;  // m
+  for (int a = 0; a < kNumFrames; ++a) {
+    for (int b = a; b < kNumFrames; ++b) {
+      bool adjacent = true;
+      for (int k = a + 1; k < b; ++k) adjacent = adjacent && link_length[k] < kZeroLength;
+      adjacent_links_[a][b] = adjacent_links_[b][a] = adjacent;
+    }
+  }
+
+  // Joint 2's origin rotates with j1 on a circle about j1's axis.
+  const JointSpec& j1 = joints_[0];
+  const Eigen::Vector3d axis1 = j1.origin_rotation * j1.axis;
+  const Eigen::Vector3d arm = j1.origin_rotation * joints_[1].origin_translation;
+  const double along = arm.dot(axis1);
+  reach_.shoulder_axis = axis1;
+  reach_.shoulder_centre = j1.origin_translation + along * axis1;
+  reach_.shoulder_radius = (arm - along * axis1).norm();
+  reach_.max_shoulder_to_wrist = joints_[2].origin_translation.norm() +
+                                 joints_[3].origin_translation.norm() +
+                                 joints_[4].origin_translation.norm();
+  reach_.max_shoulder_to_tcp = reach_.max_shoulder_to_wrist + joints_[5].origin_translation.norm() +
+                               link6_from_flange_.translation().norm() +
+                               flange_from_tcp_.translation().norm();
+
+  // Spherical wrist test on deterministic configurations spread over the limits.
+  reach_.tcp_on_wrist_axis = true;
+  double length = 0.0;
+  for (int s = 0; s < 16 && reach_.tcp_on_wrist_axis; ++s) {
+    Joints q;
+    for (int i = 0; i < kNumJoints; ++i) {
+      // Golden-ratio sequence per joint: deterministic and well spread.
+      const double u = std::fmod(0.5 + (s + 1) * 0.6180339887498949 * (i + 1.37), 1.0);
+      q[i] = lower_[i] + u * (upper_[i] - lower_[i]);
+    }
+    const EndPoints e = EndPointsAt(q);
+    const Eigen::Vector3d v = e.tcp - e.wrist;
+    const double l = v.dot(e.tool_axis);
+    if (s == 0) length = l;
+    reach_.tcp_on_wrist_axis = (v - l * e.tool_axis).norm() < 1e-9 && std::abs(l - length) < 1e-9;
+  }
+  reach_.wrist_to_tcp = reach_.tcp_on_wrist_axis ? length : 0.0;
+}
+
+void RobotModel::ApplyJoint(int i, double qi, Eigen::Matrix3d* rotation,
+                            Eigen::Vector3d* position) const {
+  const JointSpec& spec = joints_[i];
+  Eigen::Matrix3d& r = *rotation;
+  *position += r * spec.origin_translation;
+  if (spec.origin_rotates) r = r * spec.origin_rotation;
+  if (spec.kind == AxisKind::kGeneral) {
+    r = r * Eigen::AngleAxisd(qi, spec.axis).toRotationMatrix();
+    return;
+  }
+  const double angle = spec.sign * qi;
+  const double c = std::cos(angle), s = std::sin(angle);
+  // Post-multiplying by a principal rotation mixes two columns.
+  int u = 0, v = 1;  // R * Rz: col_u' = c col_u + s col_v, col_v' = -s col_u + c col_v
+  if (spec.kind == AxisKind::kX) {
+    u = 1;
+    v = 2;
+  } else if (spec.kind == AxisKind::kY) {
+    u = 2;
+    v = 0;
+  }
+  const Eigen::Vector3d cu = r.col(u), cv = r.col(v);
+  r.col(u) = c * cu + s * cv;
+  r.col(v) = c * cv - s * cu;
+}
+
+void RobotModel::ForwardKinematics(const Joints& q, Frames* base_from_link) const {
+  Frames& frames = *base_from_link;
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  frames[0].setIdentity();
+  for (int i = 0; i < kNumJoints; ++i) {
+    ApplyJoint(i, q[i], &r, &p);
+    Eigen::Isometry3d& f = frames[i + 1];
+    f.linear() = r;
+    f.translation() = p;
+    f.makeAffine();
+  }
+  frames[kFlangeFrame] = frames[kNumJoints] * link6_from_flange_;
+  frames[kTcpFrame] = frames[kFlangeFrame] * flange_from_tcp_;
+}
+
+std::vector<Eigen::Isometry3d> RobotModel::ForwardKinematics(const Joints& q) const {
+  Frames frames;
+  ForwardKinematics(q, &frames);
+  return std::vector<Eigen::Isometry3d>(frames.begin(), frames.end());
+}
+
+Eigen::Isometry3d RobotModel::BaseFromFlange(const Joints& q) const {
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (int i = 0; i < kNumJoints; ++i) ApplyJoint(i, q[i], &r, &p);
+  Eigen::Isometry3d link6 = Eigen::Isometry3d::Identity();
+  link6.linear() = r;
+  link6.translation() = p;
+  return link6 * link6_from_flange_;
+}
+
+Eigen::Isometry3d RobotModel::BaseFromTcp(const Joints& q) const {
+  return BaseFromFlange(q) * flange_from_tcp_;
+}
+
+RobotModel::EndPoints RobotModel::EndPointsAt(const Joints& q) const {
+  EndPoints e;
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (int i = 0; i < kNumJoints; ++i) {
+    ApplyJoint(i, q[i], &r, &p);
+    if (i + 1 == kWristFrame) e.wrist = p;
+  }
+  const Eigen::Matrix3d r_flange = r * link6_from_flange_.linear();
+  e.flange = p + r * link6_from_flange_.translation();
+  e.tool_axis = r_flange.col(2);
+  e.tcp = e.flange + r_flange * flange_from_tcp_.translation();
+  return e;
+}
+
+Eigen::Vector3d RobotModel::WristPoint(const Joints& q) const {
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (int i = 0; i < kWristFrame; ++i) ApplyJoint(i, q[i], &r, &p);
+  return p;
+}
+
+void RobotModel::EvaluateScrews(const Joints& q, Screws* screws) const {
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (int i = 0; i < kNumJoints; ++i) {
+    const JointSpec& spec = joints_[i];
+    // The axis is fixed by the origin rotation; the joint's own rotation leaves it unchanged.
+    const Eigen::Matrix3d r_joint =
+        spec.origin_rotates ? Eigen::Matrix3d(r * spec.origin_rotation) : r;
+    screws->origin[i] = p + r * spec.origin_translation;
+    screws->axis[i] = r_joint * spec.axis;
+    ApplyJoint(i, q[i], &r, &p);
+  }
+  Eigen::Isometry3d link6 = Eigen::Isometry3d::Identity();
+  link6.linear() = r;
+  link6.translation() = p;
+  screws->base_from_tcp = link6 * link6_from_flange_ * flange_from_tcp_;
+}
+
+Jacobian6 RobotModel::TcpJacobian(const Joints& q) const {
+  Screws s;
+  EvaluateScrews(q, &s);
+  const Eigen::Vector3d tcp = s.base_from_tcp.translation();
+  Jacobian6 j;
+  for (int i = 0; i < kNumJoints; ++i) {
+    j.block<3, 1>(0, i) = s.axis[i].cross(tcp - s.origin[i]);
+    j.block<3, 1>(3, i) = s.axis[i];
+  }
+  return j;
+}
+
+bool RobotModel::WithinLimits(const Joints& q, double tolerance) const {
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (!(q[i] >= lower_[i] - tolerance && q[i] <= upper_[i] + tolerance)) return false;
+  }
+  return true;
+}
+
+std::string RobotModel::LimitViolation(const Joints& q, double tolerance) const {
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (!std::isfinite(q[i])) return joint_names_[i] + " is not finite";
+    if (q[i] < lower_[i] - tolerance) {
+      return joint_names_[i] + " = " + FormatNumber(q[i]) + " rad is " +
+             FormatNumber(lower_[i] - q[i]) + " rad below its lower limit " +
+             FormatNumber(lower_[i]);
+    }
+    if (q[i] > upper_[i] + tolerance) {
+      return joint_names_[i] + " = " + FormatNumber(q[i]) + " rad is " +
+             FormatNumber(q[i] - upper_[i]) + " rad above its upper limit " +
+             FormatNumber(upper_[i]);
+    }
+  }
+  return "";
+}
+
+Capsule RobotModel::CapsuleAt(int i, const Frames& base_from_link) const {
+  const LinkCapsule& c = capsules_[i];
+  const Eigen::Isometry3d& t = base_from_link[c.link];
+  return Capsule{t * c.a, t * c.b, c.radius};
+}
+
+std::vector<Capsule> RobotModel::CapsulesAt(const Joints& q) const {
+  Frames frames;
+  ForwardKinematics(q, &frames);
+  std::vector<Capsule> out;
+  out.reserve(capsules_.size());
+  for (int i = 0; i < static_cast<int>(capsules_.size()); ++i) out.push_back(CapsuleAt(i, frames));
+  return out;
+}
+
+std::vector<Capsule> RobotModel::CapsulesAt(
+    const std::vector<Eigen::Isometry3d>& base_from_link) const {
+  assert(static_cast<int>(base_from_link.size()) == kNumFrames);
+  std::vector<Capsule> out;
+  out.reserve(capsules_.size());
+  for (const LinkCapsule& c : capsules_) {
+    const Eigen::Isometry3d& t = base_from_link[c.link];
+    out.push_back(Capsule{t * c.a, t * c.b, c.radius});
+  }
+  return out;
+}
+
+bool RobotModel::AdjacentLinks(int a, int b) const {
+  assert(a >= 0 && a < kNumFrames && b >= 0 && b < kNumFrames);
+  return adjacent_links_[a][b];
+}
+
+bool RobotModel::AdjacentCapsules(int i, int j) const {
+  return AdjacentLinks(capsules_[i].link, capsules_[j].link);
+}
+
+double RobotModel::DistanceToShoulderCircle(const Eigen::Vector3d& point) const {
+  const Eigen::Vector3d d = point - reach_.shoulder_centre;
+  const double h = d.dot(reach_.shoulder_axis);
+  const double rho = (d - h * reach_.shoulder_axis).norm();
+  return std::hypot(rho - reach_.shoulder_radius, h);
+}
+
+}  // namespace bodyspace::hw
