@@ -22,6 +22,9 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 # GCC 12's -Wrestrict misfires on std::string concatenation at -O2/-O3 (GCC bug 105329).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   add_compile_options(-Wno-restrict)
+  # ... and -Wmaybe-uninitialized on Eigen's AVX-512 packet code inlined into callers
+  # (avx512fintrin.h '__Y' may be used uninitialized), a known false positive.
+  add_compile_options(-Wno-maybe-uninitialized)
 endif()
 if(BODYSPACE_WERROR)
   add_compile_options(-Werror)
