@@ -4,6 +4,7 @@
 
 #include "io/error.h"
 #include "io/manifest.h"
+#include "io/plot.h"
 #include "io/point_cloud.h"
 
 namespace bodyspace::datasets {
@@ -48,6 +49,34 @@ nlohmann::json OptionsToJson(const BabbleStageOptions& o, const std::string& cel
   return j;
 }
 
+// Paper Fig. 3a: the babbled TCP points seen from above, coloured by height, on the tray.
+void SaveBabbleFigure(const std::string& path, const hw::Cell& cell, const io::BabbleLog& log,
+                      const std::string& arm) {
+  io::FigureOptions fo;
+  fo.width = 760;
+  fo.height = 820;
+  fo.title = arm + ": " + std::to_string(log.size()) + " babbled TCP points (colour: height 0 .. " +
+             "max z)";
+  fo.x_label = "y (m)";
+  fo.y_label = "x (m)";
+  io::Figure fig(fo);
+  const auto& tray = cell.tray();
+  fig.AddRect(tray.min_xy.y(), tray.min_xy.x(), tray.max_xy.y(), tray.max_xy.x(), {120, 120, 120},
+              "tray");
+  std::vector<double> x, y;
+  std::vector<io::Color> colours;
+  const double z_max = std::max(1e-6, log.tcp.col(2).maxCoeff());
+  for (int i = 0; i < log.size(); ++i) {
+    x.push_back(log.tcp(i, 1));
+    y.push_back(log.tcp(i, 0));
+    colours.push_back(io::ScaleColor(log.tcp(i, 2) / z_max));
+  }
+  fig.AddScatter(x, y, colours, "TCP", 1);
+  fig.SetXRange(tray.min_xy.y() - 0.05, tray.max_xy.y() + 0.05);
+  fig.SetYRange(tray.min_xy.x() - 0.05, tray.max_xy.x() + 0.05);
+  fig.SavePng(path);
+}
+
 }  // namespace
 
 BabbleSummary RunBabbleStage(const BabbleStageOptions& options) {
@@ -82,6 +111,7 @@ BabbleSummary RunBabbleStage(const BabbleStageOptions& options) {
 
   io::WriteBabbleLog(writer.PathFor("babble.csv").string(), log);
   io::WritePcd(writer.PathFor("tcp.pcd").string(), log.tcp);
+  SaveBabbleFigure(writer.PathFor("babble_points.png").string(), cell, log, arm.name());
 
   io::Manifest& m = writer.manifest();
   m.producer.options = OptionsToJson(options, cell_path);

@@ -165,6 +165,8 @@ BabbleSummary RunBabble(const hw::Cell& cell, const BabbleOptions& options, io::
 
   std::mt19937_64 rng(options.seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
+  // Noise has its own stream so that adding it leaves the commanded motion unchanged.
+  std::mt19937_64 noise_rng(options.seed ^ 0x9e3779b97f4a7c15ULL);
   std::normal_distribution<double> noise(0.0, options.tracking_noise);
 
   auto clear_of_table = [&](const Joints& q) {
@@ -234,8 +236,8 @@ BabbleSummary RunBabble(const hw::Cell& cell, const BabbleOptions& options, io::
       Eigen::Vector3d flange = arm.FlangeInWorld(q);
       Eigen::Vector3d tcp_recorded = tcp;
       if (options.tracking_noise > 0.0) {
-        for (int k = 0; k < 3; ++k) tcp_recorded[k] += noise(rng);
-        for (int k = 0; k < 3; ++k) flange[k] += noise(rng);
+        for (int k = 0; k < 3; ++k) tcp_recorded[k] += noise(noise_rng);
+        for (int k = 0; k < 3; ++k) flange[k] += noise(noise_rng);
       }
       rows.push_back(clock);
       for (int k = 0; k < 6; ++k) rows.push_back(q[k]);
