@@ -61,7 +61,7 @@ void SaveBabbleFigure(const std::string& path, const hw::Cell& cell, const io::B
   fo.y_label = "x (m)";
   io::Figure fig(fo);
   const auto& tray = cell.tray();
-  fig.AddRect(tray.min_xy.y(), tray.min_xy.x(), tray.max_xy.y(), tray.max_xy.x(), {120, 120, 120},
+  fig.AddRect(tray.min_xy.y(), tray.min_xy.x(), tray.max_xy.y(), tray.max_xy.x(), {225, 225, 225},
               "tray");
   std::vector<double> x, y;
   std::vector<io::Color> colours;
