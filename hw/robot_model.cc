@@ -151,6 +151,7 @@ RobotModel RobotModel::FromUrdfString(const std::string& xml, const std::string&
         frame_from_here.setIdentity();
         flange_found = true;
       } else if (joint->child_link_name == "tcp") {
+        if (static_cast<int>(revolute_names.size()) != kNumJoints) break;  // reported below
         if (!flange_found) {
           throw fail("no '" + flange_link + "' link between the sixth revolute joint and 'tcp'");
         }

@@ -38,8 +38,8 @@
   </link>
   <link name="link_4">
     <collision name="forearm">
-      <origin xyz="0 0 0.315" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.08" length="0.43"/></geometry>
+      <origin xyz="0 0 0.275" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.35"/></geometry>
     </collision>
   </link>
   <link name="link_5">

@@ -35,8 +35,8 @@
   </link>
   <link name="link_4">
     <collision name="forearm">
-      <origin xyz="0 0 0.300" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.07" length="0.4"/></geometry>
+      <origin xyz="0 0 0.250" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.3"/></geometry>
     </collision>
   </link>
   <link name="link_5">
