@@ -29,3 +29,21 @@ if(BODYSPACE_BUILD_BENCHMARKS)
     add_dependencies(benchmarks bodyspace-bench-${name})
   endforeach()
 endif()
+
+# Ceres Solver is a benchmark-only dependency (Debian libceres-dev): the body-model benchmark
+# compares learn/'s Levenberg-Marquardt with Ceres' dense normal Cholesky LM. The Ceres side is
+# a helper executable built for generic x86-64 like the Debian library (linking libceres into
+# -march=native code mixes Eigen's alignment assumptions); it compiles the one learn/ file it
+# needs itself.
+if(TARGET bodyspace-bench-body-model)
+  find_package(Ceres QUIET)
+  if(Ceres_FOUND)
+    add_executable(bodyspace-bench-body-model-ceres EXCLUDE_FROM_ALL
+                   ${CMAKE_CURRENT_SOURCE_DIR}/bench/body_model_ceres.cc
+                   ${PROJECT_SOURCE_DIR}/learn/mlp.cc)
+    target_include_directories(bodyspace-bench-body-model-ceres PRIVATE ${PROJECT_SOURCE_DIR})
+    target_compile_options(bodyspace-bench-body-model-ceres PRIVATE -march=x86-64 -mtune=generic)
+    target_link_libraries(bodyspace-bench-body-model-ceres PRIVATE Ceres::ceres Eigen3::Eigen)
+    add_dependencies(bodyspace-bench-body-model bodyspace-bench-body-model-ceres)
+  endif()
+endif()
