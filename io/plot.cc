@@ -42,9 +42,8 @@ std::string TickText(double v, double step) {
 }  // namespace
 
 Color PaletteColor(int i) {
-  static const Color kPalette[] = {{0, 114, 178},  {230, 159, 0},  {0, 158, 115},
-                                   {213, 94, 0},   {86, 180, 233}, {204, 121, 167},
-                                   {240, 228, 66}, {0, 0, 0}};
+  static const Color kPalette[] = {{0, 114, 178},  {230, 159, 0},   {0, 158, 115},  {213, 94, 0},
+                                   {86, 180, 233}, {204, 121, 167}, {240, 228, 66}, {0, 0, 0}};
   const int n = sizeof(kPalette) / sizeof(kPalette[0]);
   return kPalette[((i % n) + n) % n];
 }
@@ -57,7 +56,8 @@ Color ScaleColor(double t) {
   const int i = std::min(3, static_cast<int>(t));
   const double f = t - i;
   auto mix = [&](int c) {
-    return static_cast<std::uint8_t>(std::lround(kAnchors[i][c] * (1 - f) + kAnchors[i + 1][c] * f));
+    return static_cast<std::uint8_t>(
+        std::lround(kAnchors[i][c] * (1 - f) + kAnchors[i + 1][c] * f));
   };
   return {mix(0), mix(1), mix(2)};
 }
@@ -188,7 +188,8 @@ cv::Mat Figure::Render() const {
   auto px = [&](double x) { return plot.x + (x - xl) / (xh - xl) * plot.width; };
   auto py = [&](double y_t) { return plot.y + plot.height - (y_t - yl) / (yh - yl) * plot.height; };
   auto point = [&](double x, double y) {
-    return cv::Point(static_cast<int>(std::lround(px(x))), static_cast<int>(std::lround(py(ty(y)))));
+    return cv::Point(static_cast<int>(std::lround(px(x))),
+                     static_cast<int>(std::lround(py(ty(y)))));
   };
 
   // Grid and ticks.
@@ -217,7 +218,8 @@ cv::Mat Figure::Render() const {
   for (double t : yticks) {
     const int y = static_cast<int>(std::lround(py(t)));
     cv::line(image, {plot.x, y}, {plot.x + plot.width, y}, grid, 1);
-    const std::string s = log_y ? TickText(std::pow(10.0, t), std::pow(10.0, t)) : TickText(t, ystep);
+    const std::string s =
+        log_y ? TickText(std::pow(10.0, t), std::pow(10.0, t)) : TickText(t, ystep);
     int base = 0;
     const cv::Size size = cv::getTextSize(s, kFont, kTickFont, 1, &base);
     cv::putText(image, s, {plot.x - size.width - 6, y + size.height / 2}, kFont, kTickFont, ink, 1,
@@ -281,8 +283,8 @@ cv::Mat Figure::Render() const {
       }
       case Kind::kText:
         if (std::isfinite(ty(it.y[0]))) {
-          cv::putText(canvas, it.label, point(it.x[0], it.y[0]) + offset, kFont, kTickFont, color, 1,
-                      cv::LINE_AA);
+          cv::putText(canvas, it.label, point(it.x[0], it.y[0]) + offset, kFont, kTickFont, color,
+                      1, cv::LINE_AA);
         }
         break;
     }

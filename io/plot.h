@@ -45,8 +45,7 @@ class Figure {
                   const std::string& label = "", int radius = 3);
   // One colour per point (e.g. a field's value); `label` uses the first colour in the legend.
   void AddScatter(const std::vector<double>& x, const std::vector<double>& y,
-                  const std::vector<Color>& colors, const std::string& label = "",
-                  int radius = 3);
+                  const std::vector<Color>& colors, const std::string& label = "", int radius = 3);
   void AddSegment(double x0, double y0, double x1, double y1, Color color, int thickness = 1);
   // Axis-aligned rectangle in data units, filled (and outlined in a darker shade).
   void AddRect(double x0, double y0, double x1, double y1, Color color,

@@ -79,8 +79,7 @@ void SaveTrainingCurvePng(const TrainBodySummary& summary, const std::string& pa
     }
     const bool best = static_cast<int>(r) == summary.best_restart;
     const std::string name = "restart " + std::to_string(r + 1) + (best ? " (best)" : "");
-    figure.AddLine(x, train, io::PaletteColor(static_cast<int>(r)), name + " train",
-                   best ? 2 : 1);
+    figure.AddLine(x, train, io::PaletteColor(static_cast<int>(r)), name + " train", best ? 2 : 1);
     figure.AddLine(x, val, io::PaletteColor(static_cast<int>(r)), name + " validation",
                    best ? 3 : 1);
   }

@@ -25,7 +25,6 @@
 #include "learn/mlp_least_squares.h"
 #include "tests/learn/body_fixture.h"
 
-
 namespace {
 
 using namespace bodyspace;
@@ -80,7 +79,8 @@ SyrkTimes TimeSyrk(int m, int n, int threads) {
     {
       const int k = omp_get_thread_num();
       const int begin = m * k / threads, end = m * (k + 1) / threads;
-      acc[k].selfadjointView<Eigen::Lower>().rankUpdate(j.middleRows(begin, end - begin).transpose());
+      acc[k].selfadjointView<Eigen::Lower>().rankUpdate(
+          j.middleRows(begin, end - begin).transpose());
     }
     for (int k = 1; k < threads; ++k) acc[0] += acc[k];
     times.threaded_s = Seconds(t);
@@ -111,14 +111,16 @@ void EpochSection() {
     const double epoch = s.SecondsPerEpoch();
     const int m = problem.NumResiduals(), n = problem.NumParameters();
     const SyrkTimes actual = TimeSyrk(m, n, threads);
-    std::printf("outputs %d: %d x %d, epoch %.3f s (linearize %.3f, factorize %.3f, evaluate "
-                "%.3f per epoch; %.2f trials/epoch)\n",
-                outputs, m, n, epoch, s.linearize_s / s.epochs, s.factorize_s / s.epochs,
-                s.evaluate_s / s.epochs, static_cast<double>(s.trials) / s.epochs);
+    std::printf(
+        "outputs %d: %d x %d, epoch %.3f s (linearize %.3f, factorize %.3f, evaluate "
+        "%.3f per epoch; %.2f trials/epoch)\n",
+        outputs, m, n, epoch, s.linearize_s / s.epochs, s.factorize_s / s.epochs,
+        s.evaluate_s / s.epochs, static_cast<double>(s.trials) / s.epochs);
     std::printf("  syrk %d x %d: Eigen %.3f s, %d-thread %.3f s\n", m, n, actual.eigen_s, threads,
                 actual.threaded_s);
-    std::printf("  RATIO epoch / syrk(Eigen) = %.3f (floor <= 1.25); epoch / syrk(%d-thread) = %.3f\n",
-                epoch / actual.eigen_s, threads, epoch / actual.threaded_s);
+    std::printf(
+        "  RATIO epoch / syrk(Eigen) = %.3f (floor <= 1.25); epoch / syrk(%d-thread) = %.3f\n",
+        epoch / actual.eigen_s, threads, epoch / actual.threaded_s);
     if (n != 1703) {
       const SyrkTimes stated = TimeSyrk(m, 1703, threads);
       std::printf("  syrk %d x 1703 (the issue's size): Eigen %.3f s -> epoch / syrk = %.3f\n", m,
@@ -134,9 +136,10 @@ void CeresSection() {
   const Problem p = MakeProblem(g_flags.samples, 1000, outputs, 11);
   const double to_mm = std::sqrt(3.0) * p.scale * 1e3;
   const double target_mse = std::pow(g_flags.ceres_target_mm / to_mm, 2);
-  std::printf("== LM vs Ceres to validation point RMSE %.2f mm (%d samples, %d outputs, %d "
-              "threads) ==\n",
-              g_flags.ceres_target_mm, g_flags.samples, outputs, threads);
+  std::printf(
+      "== LM vs Ceres to validation point RMSE %.2f mm (%d samples, %d outputs, %d "
+      "threads) ==\n",
+      g_flags.ceres_target_mm, g_flags.samples, outputs, threads);
   learn::MlpLeastSquaresOptions lso;
   lso.threads = threads;
   learn::MlpLeastSquares train(PaperShape(outputs), p.x, p.t, lso);
@@ -150,9 +153,9 @@ void CeresSection() {
   lm.max_epochs = 2000;
   lm.max_fail = 0;
   const Clock::time_point t0 = Clock::now();
-  const learn::LmSummary ours = learn::RunLm(lm, &train, &val, &x, [&](const learn::LmEpochRecord& r) {
-    return r.validation_mse > target_mse;
-  });
+  const learn::LmSummary ours =
+      learn::RunLm(lm, &train, &val, &x,
+                   [&](const learn::LmEpochRecord& r) { return r.validation_mse > target_mse; });
   const double ours_s = Seconds(t0);
   std::printf("bodyspace LM: %.2f s, %d epochs, %d trials, validation %.3f mm\n", ours_s,
               ours.epochs, ours.trials, std::sqrt(ours.history.back().validation_mse) * to_mm);
@@ -196,10 +199,11 @@ void AccuracySection() {
     learn::BodyModel model;
     const Clock::time_point t = Clock::now();
     const learn::TrainBodySummary s = learn::RunTrainBody(o, log, arm.name, &model);
-    std::printf("%s: %s\n  wall %.1f s; test rmse %.3f mm (floor <= 1.0), p99 %.3f mm (floor <= 5),"
-                " max %.3f mm; train rmse %.3f mm\n",
-                arm.name, s.BriefReport().c_str(), Seconds(t), s.test.rmse_mm, s.test.p99_mm,
-                s.test.max_mm, s.train.rmse_mm);
+    std::printf(
+        "%s: %s\n  wall %.1f s; test rmse %.3f mm (floor <= 1.0), p99 %.3f mm (floor <= 5),"
+        " max %.3f mm; train rmse %.3f mm\n",
+        arm.name, s.BriefReport().c_str(), Seconds(t), s.test.rmse_mm, s.test.p99_mm, s.test.max_mm,
+        s.train.rmse_mm);
     std::fflush(stdout);
   }
 }

@@ -99,8 +99,7 @@ int main(int argc, char** argv) {
   constexpr int kChunk = 50;
   for (int b = 0; b < d.x.cols(); b += kChunk) {
     const int count = std::min<int>(kChunk, static_cast<int>(d.x.cols()) - b);
-    problem.AddResidualBlock(new MlpChunkCost(shape, &d.x, &d.t, b, count), nullptr,
-                             params.data());
+    problem.AddResidualBlock(new MlpChunkCost(shape, &d.x, &d.t, b, count), nullptr, params.data());
   }
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
@@ -119,12 +118,13 @@ int main(int argc, char** argv) {
   ceres::Solver::Summary cs;
   const auto t0 = std::chrono::steady_clock::now();
   ceres::Solve(so, &problem, &cs);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("Ceres %s DENSE_NORMAL_CHOLESKY LM: %.2f s, %d iterations (%d successful), "
-              "validation %.3f mm, %s\n",
-              CERES_VERSION_STRING, seconds, static_cast<int>(cs.iterations.size()) - 1,
-              cs.num_successful_steps, std::sqrt(std::max(0.0, stop.last_mse)) * to_mm,
-              cs.message.c_str());
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf(
+      "Ceres %s DENSE_NORMAL_CHOLESKY LM: %.2f s, %d iterations (%d successful), "
+      "validation %.3f mm, %s\n",
+      CERES_VERSION_STRING, seconds, static_cast<int>(cs.iterations.size()) - 1,
+      cs.num_successful_steps, std::sqrt(std::max(0.0, stop.last_mse)) * to_mm, cs.message.c_str());
   std::printf("  Ceres time: jacobian evaluation %.2f s, linear solver %.2f s\n",
               cs.jacobian_evaluation_time_in_seconds, cs.linear_solver_time_in_seconds);
   std::printf("CERES_SECONDS %.6f\n", seconds);

@@ -71,7 +71,8 @@ TEST(BodyModelFormat, RoundTripIsBitExact) {
 }
 
 TEST(BodyModelFormat, RejectsAWrongFormatTag) {
-  const std::string e = ReadError(Replace(Text(Small()), kBodyModelFormat, "bodyspace.body-model/9"));
+  const std::string e =
+      ReadError(Replace(Text(Small()), kBodyModelFormat, "bodyspace.body-model/9"));
   EXPECT_NE(e.find("model.txt:1: format"), std::string::npos) << e;
   EXPECT_NE(ReadError("").find("empty"), std::string::npos);
 }

@@ -22,12 +22,13 @@ struct ArmGeometry {
 };
 
 inline ArmGeometry Tx90l() {
-  return {"tx90l",
-          {{0, 0, 0.478}, {0.050, 0, 0}, {0, 0.050, 0.500}, {0, 0, 0}, {0, 0, 0.550}, {0, 0, 0.100}},
-          {true, false, false, true, false, true},
-          {-100, -40, 0, -90, 0, -180},
-          {10, 120, 145, 90, 140, 180},
-          {-0.568, 0.673, -0.341}};
+  return {
+      "tx90l",
+      {{0, 0, 0.478}, {0.050, 0, 0}, {0, 0.050, 0.500}, {0, 0, 0}, {0, 0, 0.550}, {0, 0, 0.100}},
+      {true, false, false, true, false, true},
+      {-100, -40, 0, -90, 0, -180},
+      {10, 120, 145, 90, 140, 180},
+      {-0.568, 0.673, -0.341}};
 }
 
 inline ArmGeometry Rx130b() {
@@ -40,13 +41,14 @@ inline ArmGeometry Rx130b() {
 }
 
 // World frame of the last link (j6) at q; its origin is the flange point, its z the tool axis.
-inline Eigen::Isometry3d WorldFromLink6(const ArmGeometry& arm, const Eigen::Matrix<double, 6, 1>& q) {
+inline Eigen::Isometry3d WorldFromLink6(const ArmGeometry& arm,
+                                        const Eigen::Matrix<double, 6, 1>& q) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.translation() = arm.base_in_world;
   for (int j = 0; j < 6; ++j) {
     t.translate(arm.origins[j]);
-    t.rotate(Eigen::AngleAxisd(q(j), arm.axis_is_z[j] ? Eigen::Vector3d::UnitZ()
-                                                      : Eigen::Vector3d::UnitY()));
+    t.rotate(Eigen::AngleAxisd(
+        q(j), arm.axis_is_z[j] ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitY()));
   }
   return t;
 }
@@ -71,8 +73,8 @@ inline Eigen::Matrix<double, 3, 6> TcpJacobian(const ArmGeometry& arm,
     const Eigen::Vector3d axis =
         t.linear() * (arm.axis_is_z[j] ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitY());
     jac.col(j) = axis.cross(tcp - t.translation());
-    t.rotate(Eigen::AngleAxisd(q(j), arm.axis_is_z[j] ? Eigen::Vector3d::UnitZ()
-                                                      : Eigen::Vector3d::UnitY()));
+    t.rotate(Eigen::AngleAxisd(
+        q(j), arm.axis_is_z[j] ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitY()));
   }
   return jac;
 }

@@ -198,8 +198,8 @@ TEST(BodyStage, TrainsWritesAndEvaluatesAnArtifact) {
   o.train.show_progress = false;
   const TrainBodySummary s = RunTrainBodyStage(o);
   ASSERT_TRUE(s.ok());
-  for (const char* f : {"body_model.txt", "manifest.json", "training_curve.png",
-                        "error_histogram.png"}) {
+  for (const char* f :
+       {"body_model.txt", "manifest.json", "training_curve.png", "error_histogram.png"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / "model" / f)) << f;
   }
   EXPECT_THROW(RunTrainBodyStage(o), Error);  // exists, no --overwrite
