@@ -1,0 +1,107 @@
+// PMP reaching benchmark (issue 6 floors): random top-down targets in the tray per arm, judged
+// with the true kinematics. Writes JSON and prints a table.
+//   bodyspace-bench-pmp --models MODELS_DIR [--targets 10000] [--out pmp.json]
+// MODELS_DIR/<arm>/body is each arm's body-model artifact.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "hw/reachability.h"
+#include "io/atomic_file.h"
+#include "plan/pmp.h"
+
+using namespace bodyspace;
+
+namespace {
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::clamp(p, 0.0, 1.0) * (v.size() - 1))];
+}
+nlohmann::json Distribution(const std::vector<double>& v, double scale) {
+  return {{"median", Percentile(v, 0.5) * scale}, {"p99", Percentile(v, 0.99) * scale},
+          {"max", Percentile(v, 1.0) * scale}, {"count", v.size()}};
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string models, out = "pmp_bench.json", cell_path = io::ReferenceCellPath();
+  int targets = 10000;
+  unsigned seed = 2024;
+  CLI::App app("PMP reaching benchmark");
+  app.add_option("--models", models, "models directory (<arm>/body)")->required();
+  app.add_option("--cell", cell_path, "cell file");
+  app.add_option("--targets", targets, "random targets per arm");
+  app.add_option("--seed", seed, "target seed");
+  app.add_option("--out", out, "JSON result file");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const hw::Cell cell = hw::Cell::Load(cell_path);
+    nlohmann::json result = {{"targets_per_arm", targets}, {"arms", nlohmann::json::object()}};
+    std::printf("%-8s %9s %9s %9s %9s %10s %10s %9s\n", "arm", "reachable", "reached%", "unreach",
+                "flagged%", "closed p99", "open p99", "ms/reach");
+    for (const hw::Arm& arm : cell.arms()) {
+      const learn::BodyModel model = learn::BodyModel::Load(models + "/" + arm.name() + "/body");
+      plan::PmpReacher reacher(model, arm.description.work_lower, arm.description.work_upper);
+      plan::SimulatedTcpSensor sensor(arm);
+      std::mt19937_64 rng(seed);
+      const auto& tray = cell.tray();
+      std::uniform_real_distribution<double> ux(tray.min_xy.x(), tray.max_xy.x());
+      std::uniform_real_distribution<double> uy(tray.min_xy.y(), tray.max_xy.y());
+      std::uniform_real_distribution<double> uz(0.02, 0.15);
+      int reachable = 0, reached = 0, unreachable = 0, flagged = 0;
+      std::vector<double> closed_err, open_err, axis_err;
+      double seconds = 0;
+      for (int i = 0; i < targets; ++i) {
+        const Eigen::Vector3d p(ux(rng), uy(rng), uz(rng));
+        const bool truth = hw::SolveTopDownIk(arm, p).success;
+        plan::ReachProblem problem;
+        problem.start = arm.description.home;
+        problem.target = p;
+        problem.tcp_offset = arm.model.tcp_offset();
+        // Open loop first (what the internal simulation alone predicts), then closed loop.
+        const plan::ReachResult open = reacher.Reach(problem);
+        const auto t0 = std::chrono::steady_clock::now();
+        const plan::ReachResult r = reacher.Reach(problem, &sensor);
+        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double err = (arm.TcpInWorld(r.q) - p).norm();
+        const double axis = std::acos(std::clamp(-arm.ToolAxisInWorld(r.q).z(), -1.0, 1.0));
+        if (truth) {
+          ++reachable;
+          closed_err.push_back(err);
+          axis_err.push_back(axis);
+          open_err.push_back((arm.TcpInWorld(open.q) - p).norm());
+          reached += r.IsReached() && err <= 1e-3 && axis <= 2.0 * M_PI / 180.0;
+        } else {
+          ++unreachable;
+          flagged += !r.IsReached();
+        }
+      }
+      const double reached_share = reachable ? 100.0 * reached / reachable : NAN;
+      const double flagged_share = unreachable ? 100.0 * flagged / unreachable : NAN;
+      const double ms = 1e3 * seconds / targets;
+      std::printf("%-8s %9d %9.2f %9d %9.2f %10.3f %10.3f %9.3f\n", arm.name().c_str(), reachable,
+                  reached_share, unreachable, flagged_share, Percentile(closed_err, 0.99) * 1e3,
+                  Percentile(open_err, 0.99) * 1e3, ms);
+      result["arms"][arm.name()] = {
+          {"reachable", reachable},
+          {"reached_within_1mm_2deg_percent", reached_share},
+          {"unreachable", unreachable},
+          {"reported_unreachable_percent", flagged_share},
+          {"closed_loop_error_mm", Distribution(closed_err, 1e3)},
+          {"open_loop_error_mm", Distribution(open_err, 1e3)},
+          {"closed_loop_axis_deg", Distribution(axis_err, 180.0 / M_PI)},
+          {"ms_per_reach_closed_loop", ms}};
+    }
+    io::WriteFileAtomic(out, result.dump(2) + "\n");
+    std::cout << "wrote " << out << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "bench-pmp: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
