@@ -24,14 +24,16 @@ struct TrainBodyOptions {
   double validation_fraction = 0.1;
   double test_fraction = 0.1;
   // Independent trainings from different initial weights; the best on validation is kept
-  // (the paper ran 5).
-  int restarts = 3;
+  // (the paper ran 5; two keep the default run near half an hour per arm).
+  int restarts = 2;
   std::uint64_t seed = 1;  // split and initial weights
   // Per restart: epochs, damping, stopping rules. lm.time_budget_s is ignored; see below.
   LmOptions lm = DefaultBodyLmOptions();
   // Wall time for the whole training, all restarts (s); 0 = unlimited. Each restart gets an
-  // equal share of what is left when it starts.
-  double time_budget_s = 0;
+  // equal share of what is left when it starts. The default bounds the full-accuracy run (about
+  // 650 epochs per restart at 1.4 s for 8,000 samples x 6 outputs on 2 cores); a demo passes a
+  // shorter one.
+  double time_budget_s = 1800;
   int threads = 0;            // 0 = every core
   int block_residuals = 512;  // rows of J per rank update
   bool show_progress = true;  // io::Progress on stderr
