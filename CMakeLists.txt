@@ -25,6 +25,9 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   # ... and -Wmaybe-uninitialized on Eigen's AVX-512 packet code inlined into callers
   # (avx512fintrin.h '__Y' may be used uninitialized), a known false positive.
   add_compile_options(-Wno-maybe-uninitialized)
+  # ... and -Warray-bounds on the same code: a 512-bit unaligned load that Eigen guards by the
+  # vector's size is reported against a 2- or 3-vector.
+  add_compile_options(-Wno-array-bounds)
 endif()
 if(BODYSPACE_WERROR)
   add_compile_options(-Werror)
