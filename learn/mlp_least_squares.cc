@@ -13,6 +13,14 @@ bool MlpLeastSquaresOptions::IsValid(std::string* error) const {
       *error = "MlpLeastSquaresOptions.threads = " + std::to_string(threads) + ": must be >= 0";
     return false;
   }
+  if (!(min_flop_per_thread >= 0)) {
+    if (error) {
+      *error =
+          "MlpLeastSquaresOptions.min_flop_per_thread = " + std::to_string(min_flop_per_thread) +
+          ": must be >= 0";
+    }
+    return false;
+  }
   if (block_residuals < 1) {
     if (error) {
       *error = "MlpLeastSquaresOptions.block_residuals = " + std::to_string(block_residuals) +
@@ -39,7 +47,14 @@ MlpLeastSquares::MlpLeastSquares(const MlpShape& shape, Eigen::MatrixXd inputs,
   assert(inputs_.cols() == targets_.cols());
   threads_ = options.threads > 0 ? options.threads : omp_get_max_threads();
   const int n = num_samples();
-  threads_ = std::max(1, std::min(threads_, n));
+  // Small problems (tests, toy arms) run on one thread: a parallel region costs more than their
+  // whole rank update, and far more when the machine is oversubscribed. The choice depends only
+  // on the problem's size, so results stay deterministic for a given thread count.
+  const double flop = static_cast<double>(NumResiduals()) * NumParameters() * NumParameters();
+  const int by_size = options.min_flop_per_thread > 0
+                          ? static_cast<int>(std::min(1e6, flop / options.min_flop_per_thread)) + 1
+                          : threads_;
+  threads_ = std::max(1, std::min({threads_, n, by_size}));
   for (int t = 0; t <= threads_; ++t) {
     range_begin_.push_back(static_cast<int>(static_cast<long long>(n) * t / threads_));
   }

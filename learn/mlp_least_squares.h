@@ -18,6 +18,9 @@ struct MlpLeastSquaresOptions {
   // elsewhere, so its part of J^T J is I_K (x) (A^T A) plus a thin cross term, and only the
   // hidden layers' parameters go through the rank update.
   bool exploit_output_structure = true;
+  // Fewer threads for small problems: at most one per this many flop of J^T J (residuals x
+  // parameters^2); 0 = always `threads`.
+  double min_flop_per_thread = 2e8;
 
   bool IsValid(std::string* error) const;
 };

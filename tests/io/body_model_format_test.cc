@@ -80,8 +80,9 @@ TEST(BodyModelFormat, RejectsAWrongFormatTag) {
 TEST(BodyModelFormat, RejectsNaNAndNonNumbers) {
   const BodyModelData m = Small();
   std::string text = Text(m);
-  std::string e = ReadError(Replace(text, "biases 3 ", "biases 3 nan "));
+  std::string e = ReadError(Replace(text, "input_scale 0.5", "input_scale nan"));
   EXPECT_NE(e.find("not finite"), std::string::npos) << e;
+  EXPECT_NE(e.find("model.txt:"), std::string::npos) << e;
   e = ReadError(Replace(text, "input_scale 0.5", "input_scale x0.5"));
   EXPECT_NE(e.find("input_scale"), std::string::npos) << e;
   EXPECT_NE(e.find("not a number"), std::string::npos) << e;
@@ -100,8 +101,10 @@ TEST(BodyModelFormat, RejectsWrongShapes) {
   EXPECT_THROW(Text(m), Error);  // the writer validates too: 2 units for 3 outputs
   e = ReadError(Replace(text, "outputs 3 tcp_x tcp_y tcp_z", "outputs 2 tcp_x tcp_y"));
   EXPECT_NE(e.find("output_offset"), std::string::npos) << e;
-  e = ReadError(text.substr(0, text.size() / 2));
+  e = ReadError(text.substr(0, text.rfind("biases 3")));
   EXPECT_NE(e.find("ends early"), std::string::npos) << e;
+  e = ReadError(text.substr(0, text.rfind("biases 3") - 3));  // cut inside a weight row
+  EXPECT_NE(e.find("layer 2 weights row 3"), std::string::npos) << e;
   e = ReadError(text + "layer 3\n");
   EXPECT_NE(e.find("after 'end'"), std::string::npos) << e;
 }

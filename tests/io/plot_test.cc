@@ -61,8 +61,9 @@ TEST(Figure, HistogramOnALogAxisAndSavePng) {
   ASSERT_FALSE(read.empty());
   EXPECT_EQ(read.cols, o.width);
   EXPECT_EQ(read.rows, o.height);
+  // A file where a directory should be: the write fails with an Error naming the path.
+  EXPECT_THROW(f.SavePng(path + "/x.png"), Error);
   std::filesystem::remove(path);
-  EXPECT_THROW(f.SavePng("/nonexistent-dir/x.png"), Error);
 }
 
 TEST(Colors, PaletteCyclesAndScaleIsMonotoneInBrightness) {

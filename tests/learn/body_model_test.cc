@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -51,6 +52,7 @@ TEST(BodyTraining, LearnsATwoLinkArmToSubMillimetre) {
   const TrainBodySummary s =
       TrainBodyModel(TinyOptions(), q, p, {"tcp_x", "tcp_y", "tcp_z"}, "two-link", &model);
   ASSERT_TRUE(s.ok()) << s.message;
+  std::printf("two-link: %s\n", s.BriefReport().c_str());
   EXPECT_LT(s.test.rmse_mm, 1.0) << s.FullReport();
   EXPECT_LT(s.test.max_mm, 5.0) << s.FullReport();
   EXPECT_EQ(s.test_samples, 200);
@@ -159,14 +161,14 @@ TEST(BodyModel, SaveAndLoadIsBitExact) {
 // The learnt Jacobian approximates the arm's true TCP Jacobian (the one the planner needs).
 TEST(BodyTraining, TrainedJacobianAgreesWithTheTrueArmJacobian) {
   const testing::ArmGeometry arm = testing::Tx90l();
-  const io::BabbleLog log = testing::UniformBabble(arm, 3000, 5);
+  const io::BabbleLog log = testing::UniformBabble(arm, 2500, 5);
   // A smaller net and a fixed epoch count keep the test to seconds and independent of the
   // machine's speed.
   TrainBodyOptions o;
   o.hidden = {20, 20};
   o.outputs = BodyOutputs::kTcp;
   o.restarts = 1;
-  o.lm.max_epochs = 150;
+  o.lm.max_epochs = 100;
   o.time_budget_s = 0;
   o.show_progress = false;
   BodyModel model;
@@ -182,8 +184,12 @@ TEST(BodyTraining, TrainedJacobianAgreesWithTheTrueArmJacobian) {
     errors.push_back((learnt.leftCols(5) - truth.leftCols(5)).norm() / truth.leftCols(5).norm());
   }
   std::sort(errors.begin(), errors.end());
-  EXPECT_LT(errors[errors.size() / 2], 0.05) << s.BriefReport();
-  EXPECT_LT(errors[errors.size() * 9 / 10], 0.10) << s.BriefReport();
+  const double median = errors[errors.size() / 2], p90 = errors[errors.size() * 9 / 10];
+  EXPECT_LT(median, 0.05) << s.BriefReport();
+  EXPECT_LT(p90, 0.10) << s.BriefReport();
+  RecordProperty("median_relative_error", std::to_string(median));
+  std::printf("Jacobian relative error: median %.4f, p90 %.4f (%s)\n", median, p90,
+              s.BriefReport().c_str());
 }
 
 TEST(BodyStage, TrainsWritesAndEvaluatesAnArtifact) {

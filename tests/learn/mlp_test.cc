@@ -97,7 +97,9 @@ TEST_P(MlpLeastSquaresTest, NormalEquationsMatchTheDenseJacobian) {
   o.threads = threads;
   o.exploit_output_structure = structure;
   o.block_residuals = block;
+  o.min_flop_per_thread = 0;  // really use the threads on this small problem
   MlpLeastSquares problem(shape, x, t, o);
+  EXPECT_EQ(problem.threads(), threads);
   Mlp mlp(shape);
   mlp.InitializeRandom(9);
   const Eigen::VectorXd p = mlp.GetParameters();
