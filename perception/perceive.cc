@@ -1,0 +1,319 @@
+#include "perception/perceive.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "hw/camera_model.h"
+#include "io/error.h"
+
+namespace bodyspace::perception {
+
+const char* ToString(PerceptionStatus status) {
+  switch (status) {
+    case PerceptionStatus::kSuccess:
+      return "success";
+    case PerceptionStatus::kInvalidOptions:
+      return "invalid-options";
+  }
+  return "unknown";
+}
+
+bool PerceptionOptions::IsValid(std::string* error) const {
+  std::string e;
+  auto nested = [&](bool ok, const char* name) {
+    if (!ok && error != nullptr) *error = std::string(name) + "." + e;
+    return ok;
+  };
+  if (!nested(tray.IsValid(&e), "tray") || !nested(clusters.IsValid(&e), "clusters") ||
+      !nested(split.IsValid(&e), "split") || !nested(classifier.IsValid(&e), "classifier") ||
+      !nested(pose.IsValid(&e), "pose") || !nested(holes.IsValid(&e), "holes")) {
+    return false;
+  }
+  if (!(max_separation_push >= 0.0 && max_separation_push < 0.05)) {
+    if (error != nullptr) {
+      *error = "max_separation_push = " + std::to_string(max_separation_push) +
+               ": must be in [0, 0.05) m";
+    }
+    return false;
+  }
+  return true;
+}
+
+std::string PerceptionSummary::BriefReport() const {
+  std::ostringstream s;
+  if (!IsSuccess()) {
+    s << "perceive: " << ToString(status) << ": " << message;
+    return s.str();
+  }
+  s.precision(3);
+  s << "perceive: " << objects << " objects (" << stands << " stands, " << parts << " parts, "
+    << filled_holes << "/" << holes << " holes filled) from " << clusters << " clusters";
+  if (split_clusters > 0) s << " (" << split_clusters << " split)";
+  if (unexplained > 0) s << ", " << unexplained << " unexplained";
+  s << ", " << std::fixed << 1e3 * total_time << " ms";
+  return s.str();
+}
+
+std::string PerceptionSummary::FullReport() const {
+  std::ostringstream s;
+  s << "Perception summary\n"
+    << "  status          " << ToString(status) << (message.empty() ? "" : ": " + message) << "\n"
+    << "  input points    " << input_points << "\n"
+    << "  in tray volume  " << cropped_points << "\n"
+    << "  tray plane      tilt " << plane_tilt_deg << " deg, sigma " << 1e3 * plane_sigma
+    << " mm, objects above " << 1e3 * height_cut << " mm (" << tray_inliers << " inliers)\n"
+    << "  object points   " << object_points << "\n"
+    << "  clusters        " << clusters << " (" << split_clusters << " split, " << unexplained
+    << " unexplained, " << absorbed << " absorbed into holes)\n"
+    << "  objects         " << objects << " (" << stands << " stands, " << parts << " parts)\n"
+    << "  holes           " << holes << " (" << filled_holes << " filled)\n"
+    << "  times           extract " << 1e3 * extract_time << " ms, cluster+classify "
+    << 1e3 * cluster_time << " ms, pose+holes " << 1e3 * pose_time << " ms, total "
+    << 1e3 * total_time << " ms\n";
+  return s.str();
+}
+
+io::Points3 FramePoints(const io::Frame& frame) {
+  return hw::CameraModel(frame.camera).DepthToValidWorldPoints(frame.depth);
+}
+
+Perceiver::Perceiver(const io::CellDescription& cell, const PerceptionOptions& options)
+    : cell_(cell), options_(options) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw Error("perception options: " + error);
+  const auto start = std::chrono::steady_clock::now();
+  refiner_ = std::make_unique<PoseRefiner>(cell_.catalogue, options_.pose);
+  setup_time_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+Perceiver::~Perceiver() = default;
+
+namespace {
+
+struct Candidate {
+  std::vector<int> indices;
+  ClusterShape shape;
+  Classification classification;
+  PoseFit fit;
+  double confidence = 0.0;
+  bool keep = true;
+};
+
+double NormaliseHalfTurn(double yaw) {
+  while (yaw > 0.5 * M_PI) yaw -= M_PI;
+  while (yaw <= -0.5 * M_PI) yaw += M_PI;
+  return yaw;
+}
+
+// The id prefix of a kind: "fuse" for "fuse-14x51", "stand" for "stand-3x14".
+std::string IdPrefix(const io::ObjectKind& kind) {
+  const auto dash = kind.name.find('-');
+  std::string p = dash == std::string::npos ? kind.name : kind.name.substr(0, dash);
+  return p.empty() ? std::string(kind.IsStand() ? "stand" : "part") : p;
+}
+
+io::SceneObject TrayObject(const Candidate& c) {
+  io::SceneObject o;
+  o.kind = c.classification.kind->name;
+  o.position = Eigen::Vector3d(c.fit.pose.xy.x(), c.fit.pose.xy.y(), 0.0);
+  o.yaw = c.fit.pose.yaw;
+  return o;
+}
+
+}  // namespace
+
+PerceptionSummary Perceiver::Run(const io::Points3& world_points, io::Scene* scene,
+                                 std::vector<Detection>* detections) const {
+  const auto start = std::chrono::steady_clock::now();
+  auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  PerceptionSummary summary;
+  const io::Catalogue& catalogue = cell_.catalogue;
+
+  // 1. Crop, tray plane, points above it (tray frame).
+  const TrayExtraction tray =
+      ExtractObjectPoints(options_.tray, cell_.tray, catalogue, world_points);
+  summary.input_points = tray.input_points;
+  summary.cropped_points = tray.cropped_points;
+  summary.tray_inliers = tray.plane.inliers;
+  summary.object_points = static_cast<int>(tray.objects.rows());
+  summary.plane_tilt_deg = tray.plane.TiltDegrees();
+  summary.plane_sigma = tray.plane.sigma;
+  summary.height_cut = tray.plane.height_cut;
+  summary.extract_time = since(start);
+  const io::Points3& pts = tray.objects;
+
+  // 2. Clusters; those no kind explains are split at their footprint's necks.
+  auto t0 = std::chrono::steady_clock::now();
+  const std::vector<std::vector<int>> clusters = ClusterObjectPoints(options_.clusters, pts);
+  summary.clusters = static_cast<int>(clusters.size());
+  std::vector<Candidate> candidates;
+  std::vector<Candidate> unexplained;
+  for (const std::vector<int>& cluster : clusters) {
+    Candidate c{cluster, MeasureCluster(pts, cluster), {}, {}, 0.0, true};
+    c.classification = ClassifyCluster(options_.classifier, catalogue, c.shape);
+    if (c.classification.kind != nullptr) {
+      candidates.push_back(std::move(c));
+      continue;
+    }
+    const std::vector<std::vector<int>> pieces = SplitFootprint(options_.split, pts, cluster);
+    if (pieces.size() > 1) ++summary.split_clusters;
+    for (const std::vector<int>& piece : pieces) {
+      Candidate p{piece, MeasureCluster(pts, piece), {}, {}, 0.0, true};
+      p.classification = ClassifyCluster(options_.classifier, catalogue, p.shape);
+      (p.classification.kind != nullptr ? candidates : unexplained).push_back(std::move(p));
+    }
+  }
+  summary.cluster_time = since(t0);
+
+  // 3. Poses: stands first, so that a part's top seen apart from its stand is recognised.
+  t0 = std::chrono::steady_clock::now();
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& a, const Candidate& b) {
+                     return a.classification.kind->IsStand() > b.classification.kind->IsStand();
+                   });
+  for (Candidate& c : candidates) {
+    const io::ObjectKind& kind = *c.classification.kind;
+    PlanarPose initial;
+    // A cylinder's top disc projects onto its footprint, its near wall only inside it, so the
+    // top's centroid is an unbiased start; a box's oriented outline is.
+    initial.xy = kind.shape == io::ShapeKind::kCylinder ? c.shape.top_centroid : c.shape.centre;
+    initial.yaw = kind.shape == io::ShapeKind::kCylinder ? 0.0 : c.shape.yaw;
+    c.fit = refiner_->Refine(kind, pts, c.indices, initial);
+    // Round parts have no yaw; boxes are taken as symmetric under a half turn (the catalogue's
+    // stands are, holes included).
+    c.fit.pose.yaw = kind.shape == io::ShapeKind::kBox ? NormaliseHalfTurn(c.fit.pose.yaw) : 0.0;
+    const Classification& cl = c.classification;
+    // Confidence: how well the class fits and stands apart from the next, times the share of
+    // the points the fitted model explains.
+    const double class_fit = std::clamp(1.0 - 0.5 * cl.cost, 0.0, 1.0);
+    const double class_gap = std::clamp(cl.runner_up - cl.cost, 0.0, 1.0);
+    c.confidence = std::clamp(class_fit * class_gap * c.fit.inlier_share, 0.0, 1.0);
+  }
+
+  // A part's top seen as its own cluster inside a detected stand's footprint is in a hole.
+  for (Candidate& part : candidates) {
+    if (part.classification.kind->IsStand()) continue;
+    const io::SceneObject po = TrayObject(part);
+    for (const Candidate& stand : candidates) {
+      if (!stand.keep || !stand.classification.kind->IsStand()) continue;
+      io::ObjectKind point_kind = *part.classification.kind;
+      point_kind.diameter = 1e-4;
+      if (io::FootprintsOverlap(po, point_kind, TrayObject(stand), *stand.classification.kind)) {
+        part.keep = false;
+        ++summary.absorbed;
+        break;
+      }
+    }
+  }
+
+  // Solid objects do not interpenetrate: push overlapping detections apart a little (the less
+  // confident one moves, a part rather than a stand), drop one when that is not enough.
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    for (std::size_t j = i + 1; j < candidates.size(); ++j) {
+      Candidate& a = candidates[i];
+      Candidate& b = candidates[j];
+      if (!a.keep || !b.keep) continue;
+      const io::ObjectKind& ka = *a.classification.kind;
+      const io::ObjectKind& kb = *b.classification.kind;
+      if (!io::FootprintsOverlap(TrayObject(a), ka, TrayObject(b), kb)) continue;
+      const bool move_b =
+          ka.IsStand() != kb.IsStand() ? ka.IsStand() : a.confidence >= b.confidence;
+      Candidate& mover = move_b ? b : a;
+      const Candidate& fixed = move_b ? a : b;
+      Eigen::Vector2d dir = mover.fit.pose.xy - fixed.fit.pose.xy;
+      dir = dir.norm() > 1e-9 ? Eigen::Vector2d(dir.normalized()) : Eigen::Vector2d::UnitX();
+      const Eigen::Vector2d origin = mover.fit.pose.xy;
+      bool separated = false;
+      for (double push = 1e-4; push <= options_.max_separation_push + 1e-12; push += 1e-4) {
+        mover.fit.pose.xy = origin + push * dir;
+        if (!io::FootprintsOverlap(TrayObject(a), ka, TrayObject(b), kb)) {
+          separated = true;
+          break;
+        }
+      }
+      if (!separated) {
+        mover.fit.pose.xy = origin;
+        (a.confidence >= b.confidence ? b : a).keep = false;
+        ++summary.unexplained;
+      }
+    }
+  }
+
+  // 4. Names in a stable order, world poses, holes.
+  std::vector<Candidate*> kept;
+  for (Candidate& c : candidates) {
+    if (c.keep) kept.push_back(&c);
+  }
+  std::sort(kept.begin(), kept.end(), [](const Candidate* a, const Candidate* b) {
+    const bool sa = a->classification.kind->IsStand(), sb = b->classification.kind->IsStand();
+    if (sa != sb) return sa;
+    if (std::abs(a->fit.pose.xy.y() - b->fit.pose.xy.y()) > 1e-6) {
+      return a->fit.pose.xy.y() < b->fit.pose.xy.y();
+    }
+    return a->fit.pose.xy.x() < b->fit.pose.xy.x();
+  });
+  const Eigen::Isometry3d& world_from_tray = tray.plane.world_from_tray;
+  const Eigen::Vector3d tray_x = world_from_tray.linear().col(0);
+  const double tray_yaw = std::atan2(tray_x.y(), tray_x.x());
+  std::map<std::string, int> counters;
+  scene->frame = "world";
+  scene->objects.clear();
+  if (detections != nullptr) detections->clear();
+  for (Candidate* c : kept) {
+    const io::ObjectKind& kind = *c->classification.kind;
+    Detection d;
+    d.object.kind = kind.name;
+    d.object.id = IdPrefix(kind) + std::to_string(++counters[IdPrefix(kind)]);
+    d.object.position =
+        world_from_tray * Eigen::Vector3d(c->fit.pose.xy.x(), c->fit.pose.xy.y(), 0.0);
+    d.object.yaw =
+        kind.shape == io::ShapeKind::kBox ? NormaliseHalfTurn(c->fit.pose.yaw + tray_yaw) : 0.0;
+    d.object.confidence = std::round(1e3 * c->confidence) / 1e3;
+    if (kind.IsStand()) {
+      ++summary.stands;
+      const io::ObjectKind* part = catalogue.Find(kind.accepts);
+      if (part != nullptr) {
+        d.holes =
+            ObserveHoles(options_.holes, kind, *part, d.object.id, c->fit.pose, pts, c->indices);
+        for (HoleObservation& h : d.holes) {
+          h.top = world_from_tray * h.top;
+          ++summary.holes;
+          if (h.filled) {
+            d.object.filled.push_back(h.name);
+            ++summary.filled_holes;
+          }
+        }
+      }
+    } else {
+      ++summary.parts;
+    }
+    d.points = static_cast<int>(c->indices.size());
+    d.shape = c->shape;
+    d.classification = c->classification;
+    d.fit = c->fit;
+    scene->objects.push_back(d.object);
+    if (detections != nullptr) detections->push_back(std::move(d));
+  }
+  summary.unexplained += static_cast<int>(unexplained.size());
+  summary.objects = static_cast<int>(scene->objects.size());
+  summary.pose_time = since(t0);
+  summary.status = PerceptionStatus::kSuccess;
+  summary.total_time = since(start);
+  return summary;
+}
+
+PerceptionSummary RunPerception(const PerceptionOptions& options, const io::CellDescription& cell,
+                                const io::Points3& world_points, io::Scene* scene,
+                                std::vector<Detection>* detections) {
+  PerceptionSummary summary;
+  if (!options.IsValid(&summary.message)) return summary;
+  const Perceiver perceiver(cell, options);
+  return perceiver.Run(world_points, scene, detections);
+}
+
+}  // namespace bodyspace::perception

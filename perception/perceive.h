@@ -1,0 +1,109 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "io/cell.h"
+#include "io/frame_format.h"
+#include "io/point_cloud.h"
+#include "io/scene.h"
+#include "perception/footprint_split.h"
+#include "perception/hole_state.h"
+#include "perception/object_classifier.h"
+#include "perception/object_clusters.h"
+#include "perception/pose_refinement.h"
+#include "perception/tray_extraction.h"
+
+namespace bodyspace::perception {
+
+// The detection pipeline from the camera's points to a scene: crop to the tray, remove its
+// plane, cluster, split touching objects, classify, fit poses, read the holes.
+struct PerceptionOptions {
+  TrayExtractionOptions tray;
+  ClusterOptions clusters;
+  SplitOptions split;
+  ClassifierOptions classifier;
+  PoseRefinementOptions pose;
+  HoleStateOptions holes;
+  // Two detections whose footprints overlap are pushed apart (solid objects do not
+  // interpenetrate) by at most this much each (m); beyond it the less confident one is dropped.
+  double max_separation_push = 0.003;
+
+  bool IsValid(std::string* error) const;
+};
+
+// One detected object with what led to it.
+struct Detection {
+  io::SceneObject object;  // world frame; confidence and filled holes set
+  int points = 0;          // of its cluster
+  ClusterShape shape;      // tray frame
+  Classification classification;
+  PoseFit fit;                         // tray frame
+  std::vector<HoleObservation> holes;  // stands; tops in the world frame
+};
+
+enum class PerceptionStatus { kSuccess, kInvalidOptions };
+const char* ToString(PerceptionStatus status);
+
+struct PerceptionSummary {
+  PerceptionStatus status = PerceptionStatus::kInvalidOptions;
+  std::string message;
+  int input_points = 0;    // finite points given
+  int cropped_points = 0;  // in the tray volume
+  int tray_inliers = 0;    // of the RANSAC sample
+  int object_points = 0;   // above the height cut
+  double plane_tilt_deg = 0.0;
+  double plane_sigma = 0.0;  // m
+  double height_cut = 0.0;   // m
+  int clusters = 0;
+  int split_clusters = 0;  // clusters split into several objects
+  int unexplained = 0;     // clusters (or pieces) no catalogue kind fits, or dropped overlaps
+  int absorbed = 0;        // small clusters explained as parts standing in detected holes
+  int objects = 0;
+  int stands = 0;
+  int parts = 0;  // loose parts (fuses)
+  int holes = 0;
+  int filled_holes = 0;
+  double extract_time = 0.0;  // s, crop and plane
+  double cluster_time = 0.0;  // s, clustering, splitting, classification
+  double pose_time = 0.0;     // s, ICP and holes
+  double total_time = 0.0;    // s
+
+  bool IsSuccess() const { return status == PerceptionStatus::kSuccess; }
+  std::string BriefReport() const;
+  std::string FullReport() const;
+};
+
+// Holds the model clouds (built once per catalogue) so that many frames can be perceived
+// cheaply. Immutable after construction.
+class Perceiver {
+ public:
+  // Throws Error when the options are invalid.
+  Perceiver(const io::CellDescription& cell, const PerceptionOptions& options);
+  ~Perceiver();
+  Perceiver(const Perceiver&) = delete;
+  Perceiver& operator=(const Perceiver&) = delete;
+
+  double setup_time() const { return setup_time_; }  // s, building the model clouds
+  // `world_points`: the camera's points in the world frame (non-finite rows are skipped).
+  // Detections in `scene` are named stand1.., fuse1.. (parts by their kind's prefix) in order of
+  // world y, then x. Throws Error when the points show no tray.
+  PerceptionSummary Run(const io::Points3& world_points, io::Scene* scene,
+                        std::vector<Detection>* detections = nullptr) const;
+
+ private:
+  io::CellDescription cell_;
+  PerceptionOptions options_;
+  std::unique_ptr<PoseRefiner> refiner_;
+  double setup_time_ = 0.0;
+};
+
+PerceptionSummary RunPerception(const PerceptionOptions& options, const io::CellDescription& cell,
+                                const io::Points3& world_points, io::Scene* scene,
+                                std::vector<Detection>* detections = nullptr);
+
+// The frame's valid depth pixels as world points through its camera model.
+io::Points3 FramePoints(const io::Frame& frame);
+
+}  // namespace bodyspace::perception

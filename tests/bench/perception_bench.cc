@@ -1,0 +1,273 @@
+// Detection accuracy and speed of the perception pipeline on simulated Kinect frames
+// (issue 5's floors): at least 50 generated scenes of every layout kind, seeds from 1000 (the
+// tests use seeds below 100), holes filled at random, rendered with the Kinect model and
+// perceived. Prints a table and writes it as JSON.
+//
+//   bodyspace-bench-perception [--scenes 50] [--seed 1000] [--fill 0.35] [--out FILE.json]
+#include <time.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "datasets/scene_generator.h"
+#include "hw/cell.h"
+#include "hw/render.h"
+#include "io/atomic_file.h"
+#include "io/progress.h"
+#include "perception/detection_metrics.h"
+#include "perception/perceive.h"
+
+namespace {
+using namespace bodyspace;
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+struct Tally {
+  int scenes = 0, truth = 0, detected = 0, matched = 0, kind_correct = 0, holes = 0,
+      hole_state_correct = 0;
+  std::vector<double> part_errors, stand_errors, stand_yaw_errors, hole_errors;
+  std::vector<double> wall_ms, cpu_ms, render_ms;
+  std::vector<double> wall_ms_10, cpu_ms_10;  // scenes of at least 10 objects
+
+  void Add(const perception::SceneComparison& c) {
+    truth += c.truth_objects;
+    detected += c.detected_objects;
+    matched += c.matched;
+    kind_correct += c.kind_correct;
+    holes += c.holes;
+    hole_state_correct += c.hole_state_correct;
+    auto append = [](std::vector<double>* to, const std::vector<double>& from, double scale) {
+      for (double x : from) to->push_back(scale * x);
+    };
+    append(&part_errors, c.part_errors, 1e3);
+    append(&stand_errors, c.stand_errors, 1e3);
+    append(&stand_yaw_errors, c.stand_yaw_errors, 180.0 / M_PI);
+    append(&hole_errors, c.hole_errors, 1e3);
+  }
+  void Merge(const Tally& t) {
+    scenes += t.scenes;
+    truth += t.truth;
+    detected += t.detected;
+    matched += t.matched;
+    kind_correct += t.kind_correct;
+    holes += t.holes;
+    hole_state_correct += t.hole_state_correct;
+    for (auto [to, from] : {std::pair{&part_errors, &t.part_errors},
+                            {&stand_errors, &t.stand_errors},
+                            {&stand_yaw_errors, &t.stand_yaw_errors},
+                            {&hole_errors, &t.hole_errors},
+                            {&wall_ms, &t.wall_ms},
+                            {&cpu_ms, &t.cpu_ms},
+                            {&render_ms, &t.render_ms},
+                            {&wall_ms_10, &t.wall_ms_10},
+                            {&cpu_ms_10, &t.cpu_ms_10}}) {
+      to->insert(to->end(), from->begin(), from->end());
+    }
+  }
+  nlohmann::json ToJson() const {
+    auto share = [](int a, int b) { return b > 0 ? static_cast<double>(a) / b : std::nan(""); };
+    nlohmann::json j = {
+        {"scenes", scenes},
+        {"objects", truth},
+        {"detections", detected},
+        {"recall", share(matched, truth)},
+        {"precision", share(matched, detected)},
+        {"kind_correct", share(kind_correct, matched)},
+        {"fuse_error_mm",
+         {{"median", Quantile(part_errors, 0.5)},
+          {"p99", Quantile(part_errors, 0.99)},
+          {"max", Quantile(part_errors, 1.0)},
+          {"n", part_errors.size()}}},
+        {"stand_error_mm",
+         {{"median", Quantile(stand_errors, 0.5)},
+          {"p99", Quantile(stand_errors, 0.99)},
+          {"n", stand_errors.size()}}},
+        {"stand_yaw_error_deg",
+         {{"median", Quantile(stand_yaw_errors, 0.5)}, {"p99", Quantile(stand_yaw_errors, 0.99)}}},
+        {"hole_error_mm",
+         {{"median", Quantile(hole_errors, 0.5)},
+          {"p99", Quantile(hole_errors, 0.99)},
+          {"n", hole_errors.size()}}},
+        {"hole_state_correct", share(hole_state_correct, holes)},
+        {"perceive_wall_ms",
+         {{"median", Quantile(wall_ms, 0.5)},
+          {"p95", Quantile(wall_ms, 0.95)},
+          {"max", Quantile(wall_ms, 1.0)}}},
+        {"perceive_cpu_ms",
+         {{"median", Quantile(cpu_ms, 0.5)},
+          {"p95", Quantile(cpu_ms, 0.95)},
+          {"max", Quantile(cpu_ms, 1.0)}}},
+        {"render_wall_ms", {{"median", Quantile(render_ms, 0.5)}}}};
+    if (!cpu_ms_10.empty()) {
+      j["perceive_10_objects_cpu_ms"] = {{"median", Quantile(cpu_ms_10, 0.5)},
+                                         {"p95", Quantile(cpu_ms_10, 0.95)},
+                                         {"max", Quantile(cpu_ms_10, 1.0)},
+                                         {"n", cpu_ms_10.size()}};
+      j["perceive_10_objects_wall_ms"] = {{"median", Quantile(wall_ms_10, 0.5)},
+                                          {"p95", Quantile(wall_ms_10, 0.95)}};
+    }
+    return j;
+  }
+};
+
+// Every hole of every stand holds a part with probability `p`.
+void FillHoles(const io::Catalogue& catalogue, double p, std::mt19937_64* rng, io::Scene* scene) {
+  std::bernoulli_distribution fill(p);
+  for (io::SceneObject& o : scene->objects) {
+    const io::ObjectKind& kind = catalogue.Get(o.kind);
+    if (!kind.IsStand()) continue;
+    o.filled.clear();
+    for (const io::HoleInWorld& h : io::HolesOf(o, kind)) {
+      if (fill(*rng)) o.filled.push_back(h.name);
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int scenes = 50;
+  unsigned seed0 = 1000;
+  double fill = 0.35;
+  std::string out = "bench_perception.json";
+  CLI::App app("perception accuracy and speed on simulated Kinect frames");
+  app.add_option("--scenes", scenes, "scenes per layout kind")->capture_default_str();
+  app.add_option("--seed", seed0, "first seed (tests use seeds below 100)")->capture_default_str();
+  app.add_option("--fill", fill, "probability that a hole holds a part")->capture_default_str();
+  app.add_option("--out", out, "JSON table to write")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const hw::Cell cell = hw::Cell::Load();
+    const io::CellDescription& desc = cell.description();
+    const perception::Perceiver perceiver(desc, perception::PerceptionOptions{});
+    hw::RenderOptions render;
+    render.noise = hw::DepthNoise::kKinect;
+    const std::vector<datasets::LayoutKind> kinds = datasets::AllLayoutKinds();
+    std::map<std::string, Tally> per_kind;
+    io::Progress progress("perception bench", static_cast<std::int64_t>(kinds.size()) * scenes);
+    std::int64_t done = 0;
+    int generation_failures = 0;
+    for (std::size_t ki = 0; ki < kinds.size(); ++ki) {
+      Tally& tally = per_kind[datasets::ToString(kinds[ki])];
+      for (int k = 0; k < scenes; ++k) {
+        const unsigned seed = seed0 + static_cast<unsigned>(1000 * ki + k);
+        datasets::SceneOptions so;
+        so.kind = kinds[ki];
+        so.seed = seed;
+        if (so.kind == datasets::LayoutKind::kRandom) {
+          so.counts = {{"fuse-14x51", 3}, {"fuse-10x38", 3}, {"stand-3x14", 2}, {"stand-4x10", 2}};
+        }
+        io::Scene truth;
+        const datasets::SceneSummary gs = datasets::GenerateScene(cell, so, &truth);
+        if (!gs.success) {
+          ++generation_failures;
+          progress.Update(++done);
+          continue;
+        }
+        std::mt19937_64 rng(seed);
+        FillHoles(desc.catalogue, fill, &rng, &truth);
+        render.seed = seed;
+        io::Frame frame;
+        const hw::RenderSummary rs =
+            hw::RenderScene(render, hw::SceneMeshOptions{}, desc, truth, {}, &frame);
+        if (!rs.IsSuccess()) throw Error(rs.BriefReport());
+        const io::Points3 points = perception::FramePoints(frame);
+        io::Scene detected;
+        const auto wall0 = std::chrono::steady_clock::now();
+        const double cpu0 = ThreadCpuSeconds();
+        const perception::PerceptionSummary ps = perceiver.Run(points, &detected);
+        const double cpu_ms = 1e3 * (ThreadCpuSeconds() - cpu0);
+        const double wall_ms =
+            1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+        if (!ps.IsSuccess()) throw Error(ps.BriefReport());
+        tally.Add(perception::CompareScenes(truth, detected, desc.catalogue));
+        ++tally.scenes;
+        tally.wall_ms.push_back(wall_ms);
+        tally.cpu_ms.push_back(cpu_ms);
+        tally.render_ms.push_back(1e3 * rs.total_time);
+        if (truth.objects.size() >= 10) {
+          tally.wall_ms_10.push_back(wall_ms);
+          tally.cpu_ms_10.push_back(cpu_ms);
+        }
+        progress.Update(++done);
+      }
+    }
+    progress.Finish();
+    Tally all;
+    nlohmann::json table = {{"bench", "perception"},
+                            {"scenes_per_kind", scenes},
+                            {"first_seed", seed0},
+                            {"fill_probability", fill},
+                            {"generation_failures", generation_failures},
+                            {"model_setup_ms", 1e3 * perceiver.setup_time()},
+                            {"kinds", nlohmann::json::object()}};
+    for (const auto& [name, t] : per_kind) {
+      table["kinds"][name] = t.ToJson();
+      all.Merge(t);
+    }
+    table["all"] = all.ToJson();
+    const nlohmann::json floors = {{"recall", ">= 0.995"},
+                                   {"precision", ">= 0.995"},
+                                   {"kind_correct", ">= 0.995"},
+                                   {"fuse_error_mm", "median <= 1.0, p99 <= 3"},
+                                   {"stand_error_mm", "median <= 1.0"},
+                                   {"stand_yaw_error_deg", "median <= 1"},
+                                   {"hole_error_mm", "median <= 1.5"},
+                                   {"hole_state_correct", ">= 0.99"},
+                                   {"perceive_10_objects_cpu_ms", "<= 150"}};
+    table["floors"] = floors;
+    io::WriteFileAtomic(out, table.dump(2) + "\n");
+
+    std::cout << std::fixed << std::setprecision(4);
+    std::cout
+        << "kind          scenes  recall  precis  kind_ok  fuse_med  fuse_p99  stand_med  yaw_med  "
+           "hole_med  holes_ok  cpu_ms_med  cpu_ms_p95\n";
+    auto row = [](const std::string& name, const nlohmann::json& j) {
+      std::cout << std::left << std::setw(13) << name << std::right << std::setw(7)
+                << j["scenes"].get<int>() << std::setw(8) << j["recall"].get<double>()
+                << std::setw(8) << j["precision"].get<double>() << std::setw(9)
+                << j["kind_correct"].get<double>() << std::setw(10)
+                << j["fuse_error_mm"]["median"].get<double>() << std::setw(10)
+                << j["fuse_error_mm"]["p99"].get<double>() << std::setw(11)
+                << j["stand_error_mm"]["median"].get<double>() << std::setw(9)
+                << j["stand_yaw_error_deg"]["median"].get<double>() << std::setw(10)
+                << j["hole_error_mm"]["median"].get<double>() << std::setw(10)
+                << j["hole_state_correct"].get<double>() << std::setw(12)
+                << j["perceive_cpu_ms"]["median"].get<double>() << std::setw(12)
+                << j["perceive_cpu_ms"]["p95"].get<double>() << "\n";
+    };
+    for (const auto& [name, j] : table["kinds"].items()) row(name, j);
+    row("all", table["all"]);
+    if (table["all"].contains("perceive_10_objects_cpu_ms")) {
+      std::cout << "10-object scenes: cpu ms " << table["all"]["perceive_10_objects_cpu_ms"].dump()
+                << "\n";
+    }
+    std::cout << "model setup " << 1e3 * perceiver.setup_time() << " ms; scene generation failures "
+              << generation_failures << "\nwrote " << out << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "bodyspace-bench-perception: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,280 @@
+#include "perception/perceive.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "hw/render.h"
+#include "io/error.h"
+#include "io/manifest.h"
+#include "perception/detection_metrics.h"
+#include "perception/perceive_stage.h"
+#include "tests/io/test_dir.h"
+
+namespace bodyspace::perception {
+namespace {
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+const io::CellDescription& ReferenceCell() {
+  static const io::CellDescription cell = io::ReadCellDescription(io::ReferenceCellPath());
+  return cell;
+}
+
+io::SceneObject Object(const std::string& id, const std::string& kind, double x, double y,
+                       double yaw = 0.0, std::vector<std::string> filled = {}) {
+  io::SceneObject o;
+  o.id = id;
+  o.kind = kind;
+  o.position = Eigen::Vector3d(x, y, 0.0);
+  o.yaw = yaw;
+  o.filled = std::move(filled);
+  return o;
+}
+
+io::Frame Render(const io::Scene& scene, std::uint64_t seed,
+                 hw::DepthNoise noise = hw::DepthNoise::kKinect) {
+  hw::RenderOptions o;
+  o.noise = noise;
+  o.seed = seed;
+  io::Frame frame;
+  const hw::RenderSummary s =
+      hw::RenderScene(o, hw::SceneMeshOptions{}, ReferenceCell(), scene, {}, &frame);
+  EXPECT_TRUE(s.IsSuccess()) << s.BriefReport();
+  return frame;
+}
+
+io::Scene Perceive(const io::Frame& frame, PerceptionSummary* summary_out = nullptr) {
+  io::Scene detected;
+  const PerceptionSummary s =
+      RunPerception(PerceptionOptions{}, ReferenceCell(), FramePoints(frame), &detected);
+  EXPECT_TRUE(s.IsSuccess()) << s.BriefReport();
+  if (summary_out != nullptr) *summary_out = s;
+  return detected;
+}
+
+io::Scene FixedScene() {
+  io::Scene s;
+  s.objects = {Object("stand1", "stand-3x14", 0.25, -0.10, 0.5, {"stand1/h2"}),
+               Object("stand2", "stand-4x10", 0.00, 0.10, -1.2, {"stand2/h1", "stand2/h4"}),
+               Object("fuse1", "fuse-14x51", 0.10, 0.30),
+               Object("fuse2", "fuse-10x38", 0.30, 0.35),
+               Object("fuse3", "fuse-14x51", -0.12, -0.22),
+               Object("fuse4", "fuse-10x38", 0.42, 0.05)};
+  return s;
+}
+
+TEST(Perceive, FixedSceneIsDetectedCompletely) {
+  const io::Scene truth = FixedScene();
+  PerceptionSummary summary;
+  const io::Scene detected = Perceive(Render(truth, 7), &summary);
+  const SceneComparison c = CompareScenes(truth, detected, ReferenceCell().catalogue);
+  EXPECT_EQ(c.matched, 6) << summary.FullReport();
+  EXPECT_EQ(c.false_positives, 0);
+  EXPECT_EQ(c.kind_correct, 6);
+  for (const ObjectMatch& m : c.matches) {
+    EXPECT_LT(m.distance, 0.003) << truth.objects[m.truth].id;
+    EXPECT_LT(m.yaw_error, 2.0 * M_PI / 180) << truth.objects[m.truth].id;
+  }
+  EXPECT_EQ(c.holes, 7);
+  EXPECT_EQ(c.hole_state_correct, 7);
+  for (const io::SceneObject& o : detected.objects) {
+    ASSERT_TRUE(o.confidence.has_value());
+    EXPECT_GT(*o.confidence, 0.5) << o.id;
+  }
+  // The output is a valid scene file (ids, kinds, holes, no overlaps).
+  std::stringstream text;
+  io::WriteScene(text, detected);
+  EXPECT_NO_THROW(io::ReadScene(text, ReferenceCell().catalogue, "detected.json"));
+}
+
+TEST(Perceive, PartStandingInAHoleIsAFilledHoleNotALoosePart) {
+  io::Scene truth;
+  // Under the camera (no wall of the part in view: its top is a separate patch 26 mm above the
+  // stand's) and near the edge of the view.
+  truth.objects = {Object("stand1", "stand-3x14", 0.15, 0.10, 0.0, {"stand1/h1", "stand1/h3"}),
+                   Object("stand2", "stand-4x10", 0.40, 0.40, 0.3, {"stand2/h2"})};
+  const io::Scene detected = Perceive(Render(truth, 3));
+  ASSERT_EQ(detected.objects.size(), 2u);
+  for (const io::SceneObject& o : detected.objects)
+    EXPECT_EQ(o.kind.rfind("stand", 0), 0u) << o.kind;
+  const SceneComparison c = CompareScenes(truth, detected, ReferenceCell().catalogue);
+  EXPECT_EQ(c.matched, 2);
+  EXPECT_EQ(c.holes, 7);
+  EXPECT_EQ(c.hole_state_correct, 7);
+}
+
+TEST(Perceive, TouchingObjectsAreSeparateDetections) {
+  io::Scene truth;
+  const double d14 = 0.014 + 1e-5, d10 = 0.010 + 1e-5;
+  truth.objects = {Object("fuse1", "fuse-14x51", 0.10, 0.20),
+                   Object("fuse2", "fuse-14x51", 0.10 + d14, 0.20),
+                   Object("fuse3", "fuse-10x38", 0.30, -0.10),
+                   Object("fuse4", "fuse-10x38", 0.30 + 0.6 * d10, -0.10 + 0.8 * d10),
+                   // A fuse leaning on a stand's long side.
+                   Object("stand1", "stand-3x14", 0.0, -0.15, 0.0),
+                   Object("fuse5", "fuse-14x51", 0.01, -0.15 + 0.025 + 0.007 + 1e-5)};
+  PerceptionSummary summary;
+  const io::Scene detected = Perceive(Render(truth, 9), &summary);
+  const SceneComparison c = CompareScenes(truth, detected, ReferenceCell().catalogue);
+  EXPECT_EQ(c.matched, 6) << summary.FullReport();
+  EXPECT_EQ(c.kind_correct, 6);
+  EXPECT_EQ(c.false_positives, 0);
+  EXPECT_GE(summary.split_clusters, 3);
+  for (const ObjectMatch& m : c.matches) EXPECT_LT(m.distance, 0.003) << truth.objects[m.truth].id;
+  // Detections are pushed apart where noise would make them overlap: the scene stays valid.
+  std::stringstream text;
+  io::WriteScene(text, detected);
+  EXPECT_NO_THROW(io::ReadScene(text, ReferenceCell().catalogue, "detected.json"));
+}
+
+TEST(Perceive, EmptyTrayGivesAnEmptyScene) {
+  PerceptionSummary summary;
+  const io::Scene detected = Perceive(Render(io::Scene{}, 4), &summary);
+  EXPECT_TRUE(detected.objects.empty()) << summary.FullReport();
+  EXPECT_LT(summary.plane_tilt_deg, 0.05);
+}
+
+TEST(Perceive, ExactDepthGivesSubMillimetrePoses) {
+  const io::Scene truth = FixedScene();
+  const io::Scene detected = Perceive(Render(truth, 1, hw::DepthNoise::kNone));
+  const SceneComparison c = CompareScenes(truth, detected, ReferenceCell().catalogue);
+  EXPECT_EQ(c.kind_correct, 6);
+  for (const ObjectMatch& m : c.matches) EXPECT_LT(m.distance, 0.001) << truth.objects[m.truth].id;
+}
+
+TEST(Perceive, PointsThatShowNoTrayAreAnError) {
+  io::Scene unused;
+  EXPECT_THROW(RunPerception(PerceptionOptions{}, ReferenceCell(), io::Points3(0, 3), &unused),
+               Error);
+  // A camera looking elsewhere: nothing inside the tray volume.
+  io::Points3 far = io::Points3::Constant(5000, 3, 3.0);
+  try {
+    RunPerception(PerceptionOptions{}, ReferenceCell(), far, &unused);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("tray volume"));
+  }
+}
+
+TEST(Perceive, OptionsNameTheBadField) {
+  PerceptionOptions o;
+  o.pose.final_correspondence = 1.0;
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("pose.final_correspondence"));
+  io::Scene unused;
+  const PerceptionSummary s = RunPerception(o, ReferenceCell(), io::Points3(0, 3), &unused);
+  EXPECT_EQ(s.status, PerceptionStatus::kInvalidOptions);
+}
+
+// The stage, end to end through files.
+class PerceiveStage : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    frame_dir_ = dir_.path() / "frame";
+    io::ArtifactWriter w(frame_dir_, io::kFrameKind, false);
+    io::WriteFrameFiles(w.PathFor(io::kFrameCameraFile).parent_path(), Render(FixedScene(), 2));
+    w.Commit();
+  }
+  PerceiveStageOptions Options() const {
+    PerceiveStageOptions o;
+    o.frame_dir = frame_dir_.string();
+    o.out_path = dir_ / "detected.json";
+    return o;
+  }
+  std::string ErrorOf(const PerceiveStageOptions& o) const {
+    try {
+      RunPerceiveStage(o);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  }
+  testing::TestDir dir_;
+  fs::path frame_dir_;
+};
+
+TEST_F(PerceiveStage, FrameAndItsCloudGiveTheSameScene) {
+  PerceiveStageOptions o = Options();
+  o.debug_png = dir_ / "debug.png";
+  EXPECT_EQ(RunPerceiveStage(o).objects, 6);
+  const io::Scene from_frame = io::ReadScene(o.out_path, ReferenceCell().catalogue);
+  const cv::Mat overlay = cv::imread(o.debug_png, cv::IMREAD_COLOR);
+  EXPECT_EQ(overlay.cols, 640);
+  // Again, now from the frame's organised world-frame cloud.
+  PerceiveStageOptions c = Options();
+  c.frame_dir.clear();
+  c.cloud_path = (frame_dir_ / io::kFrameCloudFile).string();
+  c.out_path = dir_ / "from_cloud.json";
+  RunPerceiveStage(c);
+  const io::Scene from_cloud = io::ReadScene(c.out_path, ReferenceCell().catalogue);
+  const SceneComparison cmp =
+      CompareScenes(from_frame, from_cloud, ReferenceCell().catalogue, 1e-4);
+  EXPECT_EQ(cmp.kind_correct, 6);
+  // The stage does not overwrite unless told to.
+  EXPECT_THAT(ErrorOf(o), HasSubstr("already exists"));
+}
+
+TEST_F(PerceiveStage, CorruptOrMismatchedInputsFailClearly) {
+  PerceiveStageOptions o = Options();
+  fs::remove(frame_dir_ / io::kFrameCameraFile);
+  EXPECT_THAT(ErrorOf(o), HasSubstr("camera.json"));
+
+  // A directory that is not a frame artifact.
+  fs::remove(frame_dir_ / io::kManifestFileName);
+  std::ofstream(frame_dir_ / io::kFrameCameraFile)
+      << io::CameraToJson(ReferenceCell().camera).dump();
+  EXPECT_THAT(ErrorOf(o), HasSubstr("manifest"));
+
+  PerceiveStageOptions bad_args = Options();
+  bad_args.cloud_path = "x.pcd";
+  EXPECT_THAT(ErrorOf(bad_args), HasSubstr("exactly one of --frame and --cloud"));
+
+  PerceiveStageOptions empty_cloud = Options();
+  empty_cloud.frame_dir.clear();
+  empty_cloud.cloud_path = dir_ / "empty.pcd";
+  std::ofstream(empty_cloud.cloud_path).close();
+  EXPECT_THAT(ErrorOf(empty_cloud), HasSubstr("empty"));
+}
+
+TEST_F(PerceiveStage, WrongDepthImagesFailClearly) {
+  // A frame with an 8-bit depth image, and one of the wrong size: rebuild it as an artifact so
+  // that the readers (not the manifest) catch it.
+  for (const bool wrong_type : {true, false}) {
+    const fs::path bad = dir_.path() / (wrong_type ? "bad_type" : "bad_size");
+    {
+      io::ArtifactWriter w(bad, io::kFrameKind, false);
+      const fs::path staging = w.PathFor(io::kFrameCameraFile).parent_path();
+      io::WriteFrameFiles(staging, Render(io::Scene{}, 1, hw::DepthNoise::kNone));
+      const cv::Mat depth = wrong_type ? cv::Mat(480, 640, CV_8UC1, cv::Scalar(9))
+                                       : cv::Mat(240, 320, CV_16UC1, cv::Scalar(4500));
+      cv::imwrite((staging / io::kFrameDepthFile).string(), depth);
+      w.Commit();
+    }
+    PerceiveStageOptions o = Options();
+    o.frame_dir = bad.string();
+    EXPECT_THAT(ErrorOf(o),
+                HasSubstr(wrong_type ? "must be 16-bit with 1 channel"
+                                     : "depth image is 320 x 240, camera.json says 640 x 480"));
+  }
+  // A frame whose depth is all "no data".
+  const fs::path blank = dir_.path() / "blank";
+  {
+    io::ArtifactWriter w(blank, io::kFrameKind, false);
+    const fs::path staging = w.PathFor(io::kFrameCameraFile).parent_path();
+    io::WriteFrameFiles(staging, Render(io::Scene{}, 1, hw::DepthNoise::kNone));
+    cv::imwrite((staging / io::kFrameDepthFile).string(),
+                cv::Mat(480, 640, CV_16UC1, cv::Scalar(0)));
+    w.Commit();
+  }
+  PerceiveStageOptions o = Options();
+  o.frame_dir = blank.string();
+  EXPECT_THAT(ErrorOf(o), HasSubstr("no valid pixel"));
+}
+
+}  // namespace
+}  // namespace bodyspace::perception
