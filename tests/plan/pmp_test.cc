@@ -21,14 +21,14 @@ struct Fixture {
   Fixture() {
     datasets::BabbleOptions b;
     b.arm = "tx90l";
-    b.samples = 2500;
+    b.samples = 1500;
     b.show_progress = false;
     io::BabbleLog log;
     EXPECT_TRUE(datasets::RunBabble(cell, b, &log).IsSuccess());
     learn::TrainBodyOptions t;
-    t.hidden = {16, 16};
+    t.hidden = {12, 12};
     t.restarts = 1;
-    t.lm.max_epochs = 60;
+    t.lm.max_epochs = 40;
     t.threads = 1;
     t.show_progress = false;
     const auto s = learn::RunTrainBody(t, log, "tx90l", &model);
