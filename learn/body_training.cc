@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "io/progress.h"
+#include "learn/lm_threads.h"
 #include "learn/mlp_least_squares.h"
 
 namespace bodyspace::learn {
@@ -205,6 +206,7 @@ TrainBodySummary TrainBodyModel(const TrainBodyOptions& options, const Eigen::Ma
                                 const std::vector<std::string>& output_names,
                                 const std::string& arm, BodyModel* model) {
   const Clock::time_point start = Clock::now();
+  const ScopedEigenSingleThread eigen_single_thread;
   TrainBodySummary summary;
   std::string error;
   if (!options.IsValid(&error)) {

@@ -7,6 +7,8 @@
 #include <limits>
 #include <sstream>
 
+#include "learn/lm_threads.h"
+
 namespace bodyspace::learn {
 
 namespace {
@@ -103,6 +105,7 @@ LmSummary RunLm(const LmOptions& options, LmProblem* problem, LmProblem* validat
                 Eigen::VectorXd* x, const LmCallback& callback) {
   LmSummary summary;
   const Clock::time_point start = Clock::now();
+  const ScopedEigenSingleThread eigen_single_thread;
   summary.num_parameters = problem->NumParameters();
   summary.num_residuals = problem->NumResiduals();
   std::string error;

@@ -103,7 +103,10 @@ TEST(BodyModelFormat, RejectsWrongShapes) {
   EXPECT_NE(e.find("output_offset"), std::string::npos) << e;
   e = ReadError(text.substr(0, text.rfind("biases 3")));
   EXPECT_NE(e.find("ends early"), std::string::npos) << e;
-  e = ReadError(text.substr(0, text.rfind("biases 3") - 3));  // cut inside a weight row
+  // The last weight row of layer 2 loses its last number.
+  const size_t row_end = text.rfind("\nbiases 3");
+  const size_t last_blank = text.rfind(' ', row_end);
+  e = ReadError(text.substr(0, last_blank) + text.substr(row_end));
   EXPECT_NE(e.find("layer 2 weights row 3"), std::string::npos) << e;
   e = ReadError(text + "layer 3\n");
   EXPECT_NE(e.find("after 'end'"), std::string::npos) << e;

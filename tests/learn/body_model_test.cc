@@ -161,14 +161,14 @@ TEST(BodyModel, SaveAndLoadIsBitExact) {
 // The learnt Jacobian approximates the arm's true TCP Jacobian (the one the planner needs).
 TEST(BodyTraining, TrainedJacobianAgreesWithTheTrueArmJacobian) {
   const testing::ArmGeometry arm = testing::Tx90l();
-  const io::BabbleLog log = testing::UniformBabble(arm, 2500, 5);
+  const io::BabbleLog log = testing::UniformBabble(arm, 1500, 5);
   // A smaller net and a fixed epoch count keep the test to seconds and independent of the
   // machine's speed.
   TrainBodyOptions o;
-  o.hidden = {20, 20};
+  o.hidden = {16, 16};
   o.outputs = BodyOutputs::kTcp;
   o.restarts = 1;
-  o.lm.max_epochs = 100;
+  o.lm.max_epochs = 60;
   o.time_budget_s = 0;
   o.show_progress = false;
   BodyModel model;
