@@ -84,6 +84,11 @@ LmOutcome RunLm(const TopDownProblem& problem, const Joints& start, const Joints
   const double p_goal = 0.01 * options.position_tolerance;
   const double a_goal = 0.01 * options.axis_tolerance;
   double lambda = 1e-3;
+  // A start that lowers the cost by less than 1 % for this many steps in a row has stalled
+  // far from the target (near a solution the decrease is quadratic, not slow).
+  constexpr double kSlowDecrease = 0.99;
+  constexpr int kSlowSteps = 5;
+  int slow = 0;
   Evaluation trial;
   for (; out.iterations < options.max_iterations; ++out.iterations) {
     if (out.e.position_error < p_goal && out.e.axis_error < a_goal) break;
@@ -112,6 +117,8 @@ LmOutcome RunLm(const TopDownProblem& problem, const Joints& start, const Joints
       const Joints q_new = (out.q + step).cwiseMax(lo).cwiseMin(hi);
       problem.Evaluate(q_new, &trial);
       if (trial.cost < out.e.cost) {
+        // Creeping along a bound towards an unreachable target: give up on this start.
+        slow = trial.cost > kSlowDecrease * out.e.cost ? slow + 1 : 0;
         out.q = q_new;
         out.e = trial;
         lambda = std::max(lambda / 3.0, 1e-12);
@@ -120,7 +127,7 @@ LmOutcome RunLm(const TopDownProblem& problem, const Joints& start, const Joints
         lambda *= 4.0;
       }
     }
-    if (!accepted) break;
+    if (!accepted || slow >= kSlowSteps) break;
   }
   out.converged = out.e.position_error <= options.position_tolerance &&
                   out.e.axis_error <= options.axis_tolerance;
