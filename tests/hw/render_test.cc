@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/core.hpp>
 
 #include "hw/camera_model.h"
 #include "io/error.h"
@@ -59,10 +60,11 @@ io::Frame Render(const io::CellDescription& cell, const io::Scene& scene, DepthN
 
 TEST(KinectModel, MatchesTheReferenceNumbers) {
   const KinectModel m(KinectOptions{}, 525.0);
-  // cell.md: sigma_z = 0.0012 + 0.0019 (z - 0.4)^2; step z^2 / (8 f b), about 2.3 mm at 0.95 m.
+  // cell.md: sigma_z = 0.0012 + 0.0019 (z - 0.4)^2; step z^2 / (8 f b). (cell.md rounds the
+  // step at 0.95 m to "about 2.3 mm"; with f = 525 px and b = 0.075 m the formula gives 2.9 mm.)
   EXPECT_NEAR(m.AxialSigma(0.95, 0.0), 0.0012 + 0.0019 * 0.55 * 0.55, 1e-12);
   EXPECT_NEAR(m.QuantisationStep(0.95), 0.95 * 0.95 / (8 * 525 * 0.075), 1e-12);
-  EXPECT_NEAR(m.QuantisationStep(0.95), 0.0023, 0.0001);
+  EXPECT_NEAR(m.QuantisationStep(0.95), 0.00287, 0.00001);
   EXPECT_DOUBLE_EQ(m.AxialSigma(0.95, 0.5), m.AxialSigma(0.95, 0.0));  // flat below 60 deg
   EXPECT_GT(m.AxialSigma(0.95, 75 * M_PI / 180), 1.5 * m.AxialSigma(0.95, 0.0));
   // Quantised depths are f b / (k / 8) and within half a step of the input.
