@@ -336,8 +336,23 @@ ViaPointPath ValueField::Climb(int start, int goal) {
   reward[goal] = 1.0;
   const Eigen::VectorXd v = m.SolveFor(reward);
 
+  // Reachability is decided on the graph, not by the sign of v: across a closed wall the
+  // solve leaves round-off (about 1e-17), not exact zeros.
+  std::vector<char> seen(static_cast<size_t>(m.n), 0);
+  std::vector<int> stack = {goal};
+  seen[goal] = 1;
+  while (!stack.empty() && !seen[start]) {
+    const int i = stack.back();
+    stack.pop_back();
+    for (int j : m.map.Neighbours(i)) {
+      if (!seen[j] && !target[j]) {
+        seen[j] = 1;
+        stack.push_back(j);
+      }
+    }
+  }
   path.neurons.push_back(start);
-  if (start != goal && !(v[start] > 0.0)) {
+  if (!seen[start]) {
     path.status = PathStatus::kUnreachable;
     path.message = "no path of free neurons joins neuron " + std::to_string(start) + " to neuron " +
                    std::to_string(goal);
