@@ -1,0 +1,89 @@
+#include "hw/sim_schedule.h"
+
+#include <algorithm>
+#include <sstream>
+
+namespace bodyspace::hw {
+
+double ExecutedSchedule::Shift(const io::Program& program, int arm, int step) const {
+  return steps[arm][step].start - program.arms[arm].steps[step].t_start;
+}
+
+ExecutedSchedule ExecuteSchedule(const io::Program& program) {
+  const int n = static_cast<int>(program.arms.size());
+  ExecutedSchedule s;
+  s.steps.resize(n);
+  std::vector<double> clock(n, 0.0);
+  for (int a = 0; a < n; ++a) {
+    if (!program.arms[a].steps.empty()) clock[a] = program.arms[a].steps.front().t_start;
+  }
+  // Each pass runs every step that can run; a pass without progress while steps remain is a
+  // deadlock. At most (total steps) passes.
+  while (true) {
+    bool progress = false, remaining = false;
+    for (int a = 0; a < n; ++a) {
+      const auto& steps = program.arms[a].steps;
+      auto& done = s.steps[a];
+      while (done.size() < steps.size()) {
+        const io::ProgramStep& step = steps[done.size()];
+        ExecutedStep e;
+        e.index = step.index;
+        e.start = clock[a];
+        if (step.type == io::StepType::kWait) {
+          const int other = program.ArmIndex(step.wait_arm);
+          const auto& theirs = s.steps[other];
+          if (static_cast<int>(theirs.size()) <= step.wait_step) break;  // not ended yet
+          e.end = std::max(e.start, theirs[step.wait_step].end);
+        } else {
+          e.end = e.start + step.Duration();
+        }
+        clock[a] = e.end;
+        done.push_back(e);
+        progress = true;
+      }
+      remaining = remaining || done.size() < steps.size();
+    }
+    if (!remaining) {
+      s.complete = true;
+      break;
+    }
+    if (!progress) break;
+  }
+  for (int a = 0; a < n; ++a) {
+    if (!s.steps[a].empty()) s.makespan = std::max(s.makespan, s.steps[a].back().end);
+  }
+  if (s.complete) return s;
+
+  // Every stuck arm waits for a step of another stuck arm (a finished arm has run all its
+  // steps), so following the waits from any stuck arm must come back to an arm seen before.
+  int a = 0;
+  while (s.steps[a].size() == program.arms[a].steps.size()) ++a;
+  std::vector<int> seen_at(n, -1);
+  std::vector<std::pair<int, int>> chain;
+  while (seen_at[a] < 0) {
+    seen_at[a] = static_cast<int>(chain.size());
+    const int k = static_cast<int>(s.steps[a].size());
+    chain.emplace_back(a, k);
+    a = program.ArmIndex(program.arms[a].steps[k].wait_arm);
+  }
+  s.cycle.assign(chain.begin() + seen_at[a], chain.end());
+  std::ostringstream m;
+  m << "deadlock: ";
+  for (std::size_t i = 0; i < s.cycle.size(); ++i) {
+    const auto [arm, step] = s.cycle[i];
+    const io::ProgramStep& w = program.arms[arm].steps[step];
+    const int other = program.ArmIndex(w.wait_arm);
+    const int other_at = static_cast<int>(s.steps[other].size());
+    m << (i ? "; " : "") << program.arms[arm].name << " step " << step << " waits for "
+      << w.wait_arm << " step " << w.wait_step << ", but " << w.wait_arm << " is held at its step "
+      << other_at;
+    const double stuck =
+        s.steps[arm].empty() ? program.arms[arm].steps.front().t_start : s.steps[arm].back().end;
+    s.deadlock_time = std::max(s.deadlock_time, stuck);
+  }
+  m << " (a cycle of waits)";
+  s.message = m.str();
+  return s;
+}
+
+}  // namespace bodyspace::hw

@@ -1,0 +1,40 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "io/program.h"
+
+namespace bodyspace::hw {
+
+// When each step of a program really runs. Two controllers without a common clock execute
+// their arm's steps one after the other (facts.md, "Robot programs"): a move takes its
+// trajectory's duration, a grasp or release its stated duration, and a wait ends as soon as the
+// named step of the other arm has ended (at once when it already has). The times a program
+// states are the planner's prediction; the simulator checks the executed timeline.
+struct ExecutedStep {
+  int index = 0;
+  double start = 0.0;  // s
+  double end = 0.0;    // s
+};
+
+struct ExecutedSchedule {
+  // False when a cycle of waits stops the program: then `message` names the cycle and
+  // `steps` holds what ran until then.
+  bool complete = false;
+  std::string message;
+  // The waits of the cycle as (arm index, step index), when !complete.
+  std::vector<std::pair<int, int>> cycle;
+  double deadlock_time = 0.0;                    // s, when the last arm of the cycle got stuck
+  std::vector<std::vector<ExecutedStep>> steps;  // per program arm
+  double makespan = 0.0;                         // s, latest end
+
+  // Executed start minus planned start of a step (s): how much later than planned it runs.
+  double Shift(const io::Program& program, int arm, int step) const;
+};
+
+// Runs the timeline of `program` (validated by io's reader). An arm's first step starts at
+// its t_start (an arm may start late); afterwards each step starts when the previous one ends.
+ExecutedSchedule ExecuteSchedule(const io::Program& program);
+
+}  // namespace bodyspace::hw

@@ -1,0 +1,60 @@
+#include "hw/sim_stage.h"
+
+#include "hw/cell.h"
+#include "hw/sim_figures.h"
+#include "io/error.h"
+#include "io/manifest.h"
+#include "io/program.h"
+#include "io/scene.h"
+#include "io/sim_report.h"
+
+namespace bodyspace::hw {
+
+bool SimStageOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error != nullptr) *error = what;
+    return false;
+  };
+  if (scene_path.empty()) return fail("scene_path: a scene file is required");
+  if (program_path.empty()) return fail("program_path: a program file is required");
+  if (out_dir.empty()) return fail("out_dir: an output directory is required");
+  return sim.IsValid(error);
+}
+
+SimulationSummary RunSimStage(const SimStageOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw Error("invalid options: " + error);
+  const std::string cell_path =
+      options.cell_path.empty() ? io::ReferenceCellPath() : options.cell_path;
+  const Cell cell = Cell::Load(cell_path);
+  const io::Scene scene = io::ReadScene(options.scene_path, cell.catalogue());
+  const io::Program program = io::ReadProgram(options.program_path);
+
+  // Claim the destination before the work, so an existing artifact fails fast.
+  io::ArtifactWriter writer(options.out_dir, io::kSimReportKind, options.overwrite);
+  SimulationSummary summary = Simulate(cell, scene, program, options.sim);
+  writer.AddInput("cell", cell_path);
+  writer.AddInput("scene", options.scene_path);
+  writer.AddInput("program", options.program_path);
+  io::WriteSimReport(writer.PathFor(io::kSimReportFileName).string(), summary.report);
+  if (options.figures) {
+    SimTopView(cell, scene, summary).SavePng(writer.PathFor("top_view.png").string());
+    SimGantt(summary).SavePng(writer.PathFor("gantt.png").string());
+  }
+  io::Manifest& m = writer.manifest();
+  m.producer.options = options.sim.ToJson();
+  m.metrics = {{"verdict", io::SimVerdictName(summary.report.verdict)},
+               {"violations", summary.report.violations.size()},
+               {"makespan_s", summary.report.makespan},
+               {"parts_inserted", summary.report.parts_inserted},
+               {"assemblies_completed", summary.report.assemblies_completed},
+               {"samples", summary.report.samples},
+               {"wall_time_s", summary.wall_time}};
+  if (summary.report.min_arm_clearance.measured) {
+    m.metrics["min_arm_clearance_m"] = summary.report.min_arm_clearance.distance;
+  }
+  writer.Commit();
+  return summary;
+}
+
+}  // namespace bodyspace::hw

@@ -1,0 +1,29 @@
+#pragma once
+
+#include <string>
+
+#include "hw/sim.h"
+
+namespace bodyspace::hw {
+
+// `bodyspace sim`: reads a cell, a scene and a program, simulates (hw::Simulate) and writes a
+// "sim-report" artifact: report.json (io/sim_report.h), top_view.png, gantt.png and
+// manifest.json. The artifact is written for a failing program too: that is when it is read.
+struct SimStageOptions {
+  std::string cell_path;     // cell file; empty: the built-in reference cell
+  std::string scene_path;    // bodyspace.scene/1
+  std::string program_path;  // bodyspace.program/1
+  std::string out_dir;       // artifact directory to create
+  bool overwrite = false;    // replace an existing artifact
+  bool figures = true;       // write the PNG figures
+  SimOptions sim;
+
+  bool IsValid(std::string* error) const;
+};
+
+// Throws Error when an input cannot be read (bad files fail with the reader's message) or the
+// artifact cannot be written; a program that is unsafe or incorrect is not an error here: the
+// summary says so.
+SimulationSummary RunSimStage(const SimStageOptions& options);
+
+}  // namespace bodyspace::hw
