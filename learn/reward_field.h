@@ -13,12 +13,13 @@ namespace bodyspace::learn {
 // A robot earns most for acting near its own side of the cell and at least R_c / Z anywhere it
 // reaches, so each arm works its unshared side first and enters the shared band last.
 struct RewardOptions {
-  // Width of the preference for the robot's side, m. The paper gives no value (its Fig. 4
-  // shows curves that fall across the whole tray). 0.25 m: with the bases at y = +0.673 (TX)
-  // and -0.912 (RX) the Gaussian term falls from ~0.8 at an arm's near edge of its map to a
-  // few per cent at the far edge, so the reward still ranks objects across the whole map,
-  // while R_c keeps every reachable neuron worth acting on.
-  double sigma_r = 0.25;
+  // Width of the preference for the robot's side, m. The paper gives no value; its Fig. 4
+  // shows each arm's reward falling across the whole tray. 0.5 m: the bases stand at
+  // y = +0.673 (TX90L) and -0.912 (RX130B), 0.2-1.3 m from the neurons of their maps, and the
+  // Gaussian term then falls from about 0.9 to 0.15 across the TX map and from 0.5 to 0.04
+  // across the RX map, so both arms rank objects over their whole maps (a quarter metre would
+  // leave the RX's reward flat), while R_c keeps every reachable neuron worth acting on.
+  double sigma_r = 0.5;
   // Constant minimum reward for acting at all, relative to the Gaussian's peak of 1 (paper: 1).
   double r_c = 1.0;
 

@@ -61,7 +61,9 @@ void AddNeuronsByHeight(io::Figure* figure, const SpaceMap& map, int radius) {
 
 void WritePng(const cv::Mat& image, const std::string& path) {
   std::vector<unsigned char> png;
-  if (!cv::imencode(".png", image, png)) throw Error(path + ": PNG encoding failed");
+  if (!cv::imencode(".png", image, png, {cv::IMWRITE_PNG_COMPRESSION, 9})) {
+    throw Error(path + ": PNG encoding failed");
+  }
   io::WriteFileAtomic(path,
                       std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
@@ -131,6 +133,10 @@ void SaveSharedWorkspacePng(const SpaceMap& a, const std::string& a_name, const 
   };
   AddEdges(&figure, a, light(ca));
   AddEdges(&figure, b, light(cb));
+  auto dark = [](io::Color c) {
+    return io::Color{static_cast<std::uint8_t>(c.r / 2), static_cast<std::uint8_t>(c.g / 2),
+                     static_cast<std::uint8_t>(c.b / 2)};
+  };
   auto scatter = [&](const SpaceMap& m, const SharedWorkspace& shared, io::Color c,
                      const std::string& name) {
     std::vector<double> x, y, sx, sy;
@@ -140,9 +146,9 @@ void SaveSharedWorkspacePng(const SpaceMap& a, const std::string& a_name, const 
       tx.push_back(m.weights()(i, 0));
       ty.push_back(m.weights()(i, 1));
     }
-    figure.AddScatter(x, y, c, name + " (" + std::to_string(m.num_neurons()) + " neurons)", 2);
-    figure.AddScatter(sx, sy, {0, 0, 0}, name + " shared (" + std::to_string(shared.size()) + ")",
-                      2);
+    figure.AddScatter(x, y, c, name + ": own (" + std::to_string(x.size()) + ")", 3);
+    figure.AddScatter(sx, sy, dark(c), name + ": shared (" + std::to_string(shared.size()) + ")",
+                      3);
   };
   scatter(a, a_in_b, ca, a_name);
   scatter(b, b_in_a, cb, b_name);

@@ -215,7 +215,7 @@ SpaceTrainingSummary RunSpaceTraining(const SpaceTrainingOptions& options, const
 
   const Clock::time_point train_start = Clock::now();
   learner->Initialise(training);
-  io::Progress progress("train-space " + std::string(ToString(options.gng.strategy)),
+  io::Progress progress("train-space " + std::string(ToString(options.gng.strategy)) + " passes",
                         options.max_epochs);
   std::vector<int> permutation(seq.signals.size());
   for (size_t k = 0; k < permutation.size(); ++k) permutation[k] = static_cast<int>(k);
@@ -255,7 +255,10 @@ SpaceTrainingSummary RunSpaceTraining(const SpaceTrainingOptions& options, const
   summary.gng_parameters = learner->ResolvedParameters();
   *map = learner->Snapshot();
   if (options.show_progress) {
-    progress.Finish(std::to_string(map->num_neurons()) + " neurons");
+    // The bar counts passes up to max_epochs; a stationary map ends early.
+    progress.Finish(std::to_string(summary.epochs) + " passes, " +
+                    (summary.stationary ? "stationary, " : "") +
+                    std::to_string(map->num_neurons()) + " neurons");
   }
 
   const Clock::time_point metrics_start = Clock::now();

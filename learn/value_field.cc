@@ -89,6 +89,7 @@ struct ValueField::Impl {
   cholmod_dense* x = nullptr;
   cholmod_dense* y = nullptr;  // cholmod_solve2 workspaces
   cholmod_dense* e = nullptr;
+  std::vector<int> ordering;             // row of the permuted factor -> neuron
   std::vector<int> inverse_permutation;  // neuron -> row of the permuted factor
   ValueFieldStats stats;
 
@@ -99,6 +100,11 @@ struct ValueField::Impl {
     common.supernodal = CHOLMOD_SIMPLICIAL;
     common.final_ll = false;
     common.print = 0;
+    // AMD alone: CHOLMOD's default also tries nested dissection, which costs more than the
+    // whole factorisation of a few hundred neurons.
+    common.nmethods = 1;
+    common.method[0].ordering = CHOLMOD_AMD;
+    common.postorder = true;
     BuildSystem();
     occupied.assign(static_cast<size_t>(n), 0);
     applied.assign(static_cast<size_t>(n), 0);
@@ -171,7 +177,15 @@ struct ValueField::Impl {
     const Clock::time_point start = Clock::now();
     cholmod_free_factor(&factor, &common);
     cholmod_sparse* a = MaskedMatrix();
-    factor = cholmod_analyze(a, &common);
+    if (ordering.empty()) {
+      factor = cholmod_analyze(a, &common);
+    } else {
+      // A re-factorisation keeps the first one's fill-reducing order: the occupied rows only
+      // remove entries, and ordering costs more than the numeric factorisation here.
+      common.method[0].ordering = CHOLMOD_GIVEN;
+      factor = cholmod_analyze_p(a, ordering.data(), nullptr, 0, &common);
+      common.method[0].ordering = CHOLMOD_AMD;
+    }
     const bool ok = factor != nullptr && cholmod_factorize(a, factor, &common) &&
                     common.status == CHOLMOD_OK && factor->minor == static_cast<size_t>(n);
     cholmod_free_sparse(&a, &common);
@@ -179,6 +193,7 @@ struct ValueField::Impl {
             "CHOLMOD could not factorise the value-field system (status " +
                 std::to_string(common.status) + ")");
     const int* perm = static_cast<const int*>(factor->Perm);
+    ordering.assign(perm, perm + n);
     inverse_permutation.assign(static_cast<size_t>(n), 0);
     for (int k = 0; k < n; ++k) inverse_permutation[perm[k]] = k;
     updates_since_factorisation = 0;
