@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -532,7 +533,13 @@ SimulationSummary Simulate(const Cell& cell, const io::Scene& scene, const io::P
 
   // ---- Walk the grid.
   // -----------------------------------------------------------------------------
-  World world(scene, cell.catalogue(), cell.tray(), num_arms, options.world);
+  std::optional<World> built_world;
+  try {
+    built_world.emplace(scene, cell.catalogue(), cell.tray(), num_arms, options.world);
+  } catch (const std::exception& e) {
+    return mismatch(std::string("the scene does not fit the cell's catalogue: ") + e.what());
+  }
+  World& world = *built_world;
   const Box table = TableBox(cell.tray());
   std::vector<std::vector<PlacedCapsule>> placed(num_arms);
   std::vector<std::string> part_names(num_arms);
