@@ -137,7 +137,7 @@ TEST(FrameFormat, BrokenFrameDirectoriesFailWithTheFileNamed) {
   Frame other = SmallFrame();
   other.camera.width = 4;
   other.camera.cx = 1.5;
-  std::ofstream(f / kFrameCameraFile) << CameraToJson(other).dump();
+  std::ofstream(f / kFrameCameraFile) << CameraToJson(other.camera).dump();
   EXPECT_THAT(ErrorOf([&] { ReadFrame(f, no_manifest); }),
               HasSubstr("depth.png: depth image is 8 x 6, camera.json says 4 x 6"));
   // The manifest notices the edit, too.
