@@ -2,6 +2,17 @@
 
 namespace bodyspace::learn {
 
+std::vector<ObjectFootprint> FootprintsOf(const io::Scene& scene, const io::Catalogue& catalogue) {
+  std::vector<ObjectFootprint> footprints;
+  footprints.reserve(scene.objects.size());
+  for (const io::SceneObject& o : scene.objects) {
+    const io::ObjectKind& kind = catalogue.Get(o.kind);
+    footprints.push_back(
+        {o.position + Eigen::Vector3d(0.0, 0.0, 0.5 * kind.height), kind.FootprintRadius()});
+  }
+  return footprints;
+}
+
 double FootprintGap(const ObjectFootprint& object, const Eigen::Vector3d& p) {
   return (p.head<2>() - object.centre.head<2>()).norm() - object.radius;
 }

@@ -64,7 +64,8 @@ nlohmann::json OptionsToJson(const TrainSpaceStageOptions& o) {
 std::string BabbleArm(const fs::path& cloud) {
   const fs::path dir = cloud.parent_path();
   if (dir.empty() || !fs::exists(dir / io::kManifestFileName)) return "";
-  const io::Manifest m = io::ReadAndVerifyArtifact(dir, "babble");
+  const io::Manifest m = io::ReadAndVerifyArtifact(dir, "");
+  if (m.kind != "babble") return "";
   if (m.metrics.contains("arm") && m.metrics["arm"].is_string()) {
     return m.metrics["arm"].get<std::string>();
   }
