@@ -47,15 +47,16 @@ struct PaperGngOptions {
   // Width of the error kernel, m; 0: scaled to the babbled space (below, and gng_paper.h).
   double sigma_e = 0.0;
   // With sigma_e = 0: sigma_e = sigma_e_scale * V^(1/3), V the volume the training points
-  // occupy, counted in cubes of occupancy_voxel (m). 0.084 gives maps of the paper's size
-  // (476-478 neurons) and, for its maps' extent, spacing (median edge 40 mm).
+  // occupy, counted in cubes of occupancy_voxel (m). 0.084 gives maps of about the paper's
+  // 478 neurons (448-498 in tests/bench/gng_bench.cc) and, on its maps' extent, their spacing
+  // (median edge 39 mm against the original 40 mm).
   double sigma_e_scale = 0.084;
   double occupancy_voxel = 0.05;
   // Winner and neighbour learning rates, dimensionless (paper: 0.04, 0.0006).
   double e_w = 0.04;
   double e_n = 0.0006;
-  // Edges whose age (signals won by an end without refreshing the edge) exceeds this are
-  // pruned (paper: 25).
+  // Edges whose age (wins of an end that did not refresh the edge) exceeds this are pruned
+  // (paper: 25).
   int age_max = 25;
   GngEdgeRule edge_rule = GngEdgeRule::kBestAndSecond;
   // Successive winners are linked only when their signals are closer than this, m: a larger
