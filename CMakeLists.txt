@@ -34,6 +34,11 @@ if(BODYSPACE_WERROR)
 endif()
 if(BODYSPACE_NATIVE)
   add_compile_options(-march=native)
+  # Debian builds PCL (and Ceres) for baseline x86-64, where Eigen aligns to 16 bytes; with AVX
+  # our code would align to 32, and an Eigen member in a PCL type then has two layouts: the
+  # heap is corrupted when PCL frees what we allocated. Capping the alignment keeps one ABI and
+  # still lets Eigen use AVX arithmetic (with unaligned loads).
+  add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16)
 endif()
 
 # ---- System packages (Debian 12) -------------------------------------------------------------

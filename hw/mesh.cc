@@ -101,48 +101,100 @@ Eigen::Vector3d OnCircle(double cx, double cy, double r, double angle, double z)
   return {cx + r * std::cos(angle), cy + r * std::sin(angle), z};
 }
 
-// The top face of a stand over the cell [xa, xb] x [-hw, hw] at height z, with a circular hole
-// of radius r centred at (hx, 0). The cell is convex and contains the hole's centre, so it is
-// star-shaped from there: each circle vertex is joined to where its radial ray leaves the cell,
-// and cell corners are inserted into the wedge that contains them.
-void AddHoledCell(MeshBuilder* b, double xa, double xb, double hw, double z, double hx, double r,
-                  int segments, std::vector<int>* circle) {
+// One cell of a stand's top face: [xa, xb] x [-hw, hw] around a hole of radius r at (hx, 0).
+struct TopCell {
+  double xa, xb, hw, hx, r;
+};
+
+// Where the ray from the hole's centre at `angle` leaves the cell. The coordinate on the edge it
+// crosses is set exactly, so that the neighbouring cell and the side walls, which look for
+// points on that edge by equality, find it.
+Eigen::Vector2d ExitPoint(const TopCell& c, double angle) {
+  const double co = std::cos(angle), si = std::sin(angle);
+  double t = std::numeric_limits<double>::infinity();
+  int edge = -1;
+  auto consider = [&](double candidate, int which) {
+    if (candidate < t) {
+      t = candidate;
+      edge = which;
+    }
+  };
+  if (co > 1e-12) consider((c.xb - c.hx) / co, 0);
+  if (co < -1e-12) consider((c.xa - c.hx) / co, 1);
+  if (si > 1e-12) consider(c.hw / si, 2);
+  if (si < -1e-12) consider(-c.hw / si, 3);
+  // The free coordinate goes onto a 1 nm grid: a neighbour's ray along the same line (sin(pi) is
+  // 1e-16, not 0) must give the same vertex, not one 1e-18 m away that no face shares.
+  const auto snap = [](double v) { return std::round(v * 1e9) * 1e-9; };
+  Eigen::Vector2d p(snap(c.hx + t * co), snap(t * si));
+  if (edge == 0) p.x() = c.xb;
+  if (edge == 1) p.x() = c.xa;
+  if (edge == 2) p.y() = c.hw;
+  if (edge == 3) p.y() = -c.hw;
+  return p;
+}
+
+std::vector<Eigen::Vector2d> ExitPoints(const TopCell& c, int segments) {
+  std::vector<Eigen::Vector2d> points;
+  for (int i = 0; i < segments; ++i) points.push_back(ExitPoint(c, 2.0 * M_PI * i / segments));
+  return points;
+}
+
+// The top face of one cell at height z, with its hole. The cell is convex and contains the
+// hole's centre, so it is star-shaped from there: each circle vertex is joined to where its
+// radial ray leaves the cell, and every other point on the cell's border (its corners, and the
+// neighbours' exit points on a shared edge, which would otherwise be T-junctions) is inserted
+// into the wedge that contains it.
+void AddHoledCell(MeshBuilder* b, const TopCell& cell, double z, int segments,
+                  const std::vector<Eigen::Vector2d>& border_points, std::vector<int>* circle) {
   const double two_pi = 2.0 * M_PI;
-  auto exit_point = [&](double angle) {
-    const double c = std::cos(angle), s = std::sin(angle);
-    double t = std::numeric_limits<double>::infinity();
-    if (c > 1e-12) t = std::min(t, (xb - hx) / c);
-    if (c < -1e-12) t = std::min(t, (xa - hx) / c);
-    if (s > 1e-12) t = std::min(t, hw / s);
-    if (s < -1e-12) t = std::min(t, -hw / s);
-    return Eigen::Vector3d(hx + t * c, t * s, z);
-  };
-  struct Corner {
+  struct Border {
     double angle;
-    Eigen::Vector3d p;
+    Eigen::Vector2d p;
   };
-  std::vector<Corner> corners;
-  for (const auto& q : {Eigen::Vector2d(xb, hw), Eigen::Vector2d(xa, hw), Eigen::Vector2d(xa, -hw),
-                        Eigen::Vector2d(xb, -hw)}) {
-    double a = std::atan2(q.y(), q.x() - hx);
+  std::vector<Border> border;
+  for (const Eigen::Vector2d& q : border_points) {
+    double a = std::atan2(q.y(), q.x() - cell.hx);
     if (a < 0) a += two_pi;
-    corners.push_back({a, Eigen::Vector3d(q.x(), q.y(), z)});
+    border.push_back({a, q});
   }
+  std::sort(border.begin(), border.end(),
+            [](const Border& l, const Border& r) { return l.angle < r.angle; });
+  auto at = [&](const Eigen::Vector2d& q) { return b->Vertex(Eigen::Vector3d(q.x(), q.y(), z)); };
   circle->clear();
   for (int i = 0; i < segments; ++i)
-    circle->push_back(b->Vertex(OnCircle(hx, 0, r, two_pi * i / segments, z)));
+    circle->push_back(b->Vertex(OnCircle(cell.hx, 0, cell.r, two_pi * i / segments, z)));
   for (int i = 0; i < segments; ++i) {
     const double a0 = two_pi * i / segments, a1 = two_pi * (i + 1) / segments;
     const int c0 = (*circle)[i], c1 = (*circle)[(i + 1) % segments];
-    std::vector<int> outer{b->Vertex(exit_point(a0))};
-    for (const Corner& k : corners) {
-      if (k.angle > a0 + 1e-12 && k.angle < a1 - 1e-12) outer.push_back(b->Vertex(k.p));
+    std::vector<int> outer{at(ExitPoint(cell, a0))};
+    for (const Border& k : border) {
+      if (k.angle > a0 + 1e-12 && k.angle < a1 - 1e-12) {
+        const int v = at(k.p);
+        if (v != outer.back()) outer.push_back(v);
+      }
     }
-    outer.push_back(b->Vertex(exit_point(a1)));
-    for (std::size_t j = 0; j + 1 < outer.size(); ++j) {
-      if (outer[j] != outer[j + 1]) b->Triangle(c0, outer[j], outer[j + 1]);
-    }
+    // The last wedge ends where the first begins: the same angle, not 2 pi, so that the same
+    // vertex comes out.
+    const int last = at(ExitPoint(cell, two_pi * ((i + 1) % segments) / segments));
+    if (last != outer.back()) outer.push_back(last);
+    for (std::size_t j = 0; j + 1 < outer.size(); ++j) b->Triangle(c0, outer[j], outer[j + 1]);
     b->Triangle(c0, outer.back(), c1);
+  }
+}
+
+// A vertical wall from the bottom edge a-b (z = 0) up to the top face's border points on that
+// edge, ordered from above b to above a; a -> b -> top is counter-clockwise seen from outside.
+// A fan from a: a is below the top points, so no triangle is degenerate.
+void AddSideWall(MeshBuilder* b, const Eigen::Vector3d& a, const Eigen::Vector3d& bottom_b,
+                 const std::vector<Eigen::Vector3d>& top_from_b_to_a) {
+  const int va = b->Vertex(a), vb = b->Vertex(bottom_b);
+  int previous = vb;
+  for (const Eigen::Vector3d& t : top_from_b_to_a) {
+    const int vt = b->Vertex(t);
+    if (vt == previous) continue;
+    b->Triangle(va, previous, vt);
+    previous = vt;
   }
 }
 
@@ -259,38 +311,69 @@ TriangleMesh MakeObjectMesh(const io::ObjectKind& kind, int segments) {
             where, "overlaps a neighbouring hole or the edge of the top face");
   }
 
-  MeshBuilder b;
-  // Bottom and end faces.
-  const int b00 = b.Vertex({-hl, -hw, 0}), b10 = b.Vertex({hl, -hw, 0}),
-            b11 = b.Vertex({hl, hw, 0}), b01 = b.Vertex({-hl, hw, 0});
-  b.Quad(b00, b01, b11, b10);
-  b.Quad(b00, b.Vertex({-hl, hw, 0}), b.Vertex({-hl, hw, h}), b.Vertex({-hl, -hw, h}));
-  b.Quad(b10, b.Vertex({hl, -hw, h}), b.Vertex({hl, hw, h}), b11);
-  // Long sides, split at the cell boundaries so that they share the top face's vertices.
-  for (std::size_t i = 0; i + 1 < xs.size(); ++i) {
-    const double x0 = xs[i], x1 = xs[i + 1];
-    b.Quad(b.Vertex({x0, -hw, 0}), b.Vertex({x1, -hw, 0}), b.Vertex({x1, -hw, h}),
-           b.Vertex({x0, -hw, h}));
-    b.Quad(b.Vertex({x1, hw, 0}), b.Vertex({x0, hw, 0}), b.Vertex({x0, hw, h}),
-           b.Vertex({x1, hw, h}));
-  }
-  // Top face with the holes, and each hole's well.
-  std::vector<int> circle;
+  std::vector<TopCell> cells;
+  std::vector<std::vector<Eigen::Vector2d>> exits;
   for (std::size_t i = 0; i < holes.size(); ++i) {
-    const double hx = holes[i].local_x, r = 0.5 * holes[i].diameter;
+    cells.push_back({xs[i], xs[i + 1], hw, holes[i].local_x, 0.5 * holes[i].diameter});
+    exits.push_back(ExitPoints(cells.back(), segments));
+  }
+  MeshBuilder b;
+  std::vector<Eigen::Vector2d> top_border;  // every top-face vertex on the outline
+  std::vector<int> circle;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const TopCell& c = cells[i];
+    std::vector<Eigen::Vector2d> border{
+        {c.xb, c.hw}, {c.xa, c.hw}, {c.xa, -c.hw}, {c.xb, -c.hw}};
+    if (i > 0) {
+      for (const auto& p : exits[i - 1]) {
+        if (p.x() == c.xa) border.push_back(p);
+      }
+    }
+    if (i + 1 < cells.size()) {
+      for (const auto& p : exits[i + 1]) {
+        if (p.x() == c.xb) border.push_back(p);
+      }
+    }
+    top_border.insert(top_border.end(), border.begin(), border.end());
+    top_border.insert(top_border.end(), exits[i].begin(), exits[i].end());
+    AddHoledCell(&b, c, h, segments, border, &circle);
     const double floor_z = h - holes[i].depth;
-    AddHoledCell(&b, xs[i], xs[i + 1], hw, h, hx, r, segments, &circle);
     std::vector<int> bottom;
     for (int k = 0; k < segments; ++k) {
-      bottom.push_back(b.Vertex(OnCircle(hx, 0, r, 2.0 * M_PI * k / segments, floor_z)));
+      bottom.push_back(b.Vertex(OnCircle(c.hx, 0, c.r, 2.0 * M_PI * k / segments, floor_z)));
     }
-    const int centre = b.Vertex({hx, 0, floor_z});
+    const int centre = b.Vertex({c.hx, 0, floor_z});
     for (int k = 0; k < segments; ++k) {
       const int j = (k + 1) % segments;
       b.Quad(bottom[k], circle[k], circle[j], bottom[j]);  // wall, facing the axis
       b.Triangle(centre, bottom[k], bottom[j]);            // floor, facing up
     }
   }
+  // The walls take every top-face vertex on their upper edge, so that they close the top face.
+  auto on_edge = [&](auto keep, auto order) {
+    std::vector<Eigen::Vector2d> points;
+    for (const auto& p : top_border) {
+      if (keep(p)) points.push_back(p);
+    }
+    std::sort(points.begin(), points.end(), order);
+    std::vector<Eigen::Vector3d> top;
+    for (const auto& p : points) top.emplace_back(p.x(), p.y(), h);
+    return top;
+  };
+  const auto x_up = [](const auto& l, const auto& r) { return l.x() < r.x(); };
+  const auto x_down = [](const auto& l, const auto& r) { return l.x() > r.x(); };
+  const auto y_up = [](const auto& l, const auto& r) { return l.y() < r.y(); };
+  const auto y_down = [](const auto& l, const auto& r) { return l.y() > r.y(); };
+  AddSideWall(&b, {-hl, -hw, 0}, {hl, -hw, 0},
+              on_edge([&](const auto& p) { return p.y() == -hw; }, x_down));
+  AddSideWall(&b, {hl, hw, 0}, {-hl, hw, 0},
+              on_edge([&](const auto& p) { return p.y() == hw; }, x_up));
+  AddSideWall(&b, {-hl, hw, 0}, {-hl, -hw, 0},
+              on_edge([&](const auto& p) { return p.x() == -hl; }, y_up));
+  AddSideWall(&b, {hl, -hw, 0}, {hl, hw, 0},
+              on_edge([&](const auto& p) { return p.x() == hl; }, y_down));
+  b.Quad(b.Vertex({-hl, -hw, 0}), b.Vertex({-hl, hw, 0}), b.Vertex({hl, hw, 0}),
+         b.Vertex({hl, -hw, 0}));
   return b.Take();
 }
 

@@ -35,11 +35,6 @@ nlohmann::json OptionsToJson(const TrainBodyStageOptions& o) {
           {"threads", t.threads}};
 }
 
-// Training curves in a lighter shade of the restart's colour than its validation curve.
-io::Color Lighter(io::Color c) {
-  auto mix = [](std::uint8_t v) { return static_cast<std::uint8_t>(v + (255 - v) * 0.55); };
-  return {mix(c.r), mix(c.g), mix(c.b)};
-}
 
 }  // namespace
 

@@ -50,8 +50,9 @@ TEST(Mesh, BoxIsClosedWithTheRightAreaAndVolume) {
   std::string why;
   EXPECT_TRUE(box.IsValid(&why)) << why;
   EXPECT_TRUE(IsClosedAndOriented(box, &why)) << why;
-  EXPECT_NEAR(box.Area(), 2 * (0.02 + 0.06 + 0.03), 1e-9);
-  EXPECT_NEAR(Volume(box), 0.006, 1e-9);
+  // Vertices are stored as float: 1e-7 relative.
+  EXPECT_NEAR(box.Area(), 2 * (0.02 + 0.06 + 0.03), 1e-7);
+  EXPECT_NEAR(Volume(box), 0.006, 1e-8);
 }
 
 TEST(Mesh, CylinderApproachesTheCircleWithSegments) {
