@@ -34,11 +34,15 @@ if(BODYSPACE_WERROR)
 endif()
 if(BODYSPACE_NATIVE)
   add_compile_options(-march=native)
-  # Debian builds PCL (and Ceres) for baseline x86-64, where Eigen aligns to 16 bytes; with AVX
-  # our code would align to 32, and an Eigen member in a PCL type then has two layouts: the
-  # heap is corrupted when PCL frees what we allocated. Capping the alignment keeps one ABI and
-  # still lets Eigen use AVX arithmetic (with unaligned loads).
-  add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16)
+  # Debian builds PCL (and Ceres) for baseline x86-64, where Eigen aligns to 16 bytes and
+  # allocates with plain malloc/free; with AVX our code would align to 32 or 64, and an Eigen
+  # member in a PCL type then has two layouts. Capping the alignment keeps one layout and still
+  # lets Eigen use AVX arithmetic (with unaligned loads). The cap alone is not enough: Eigen 3.4
+  # keeps EIGEN_DEFAULT_ALIGN_BYTES at the ISA's 64 and so allocates with its handmade aligned
+  # malloc (original pointer stored before the block), which PCL then frees with free() (or
+  # the reverse: "double free or corruption (out)" in RandomSampleConsensus). Declaring malloc
+  # aligned makes our Eigen allocate like PCL's.
+  add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 # ---- System packages (Debian 12) -------------------------------------------------------------
