@@ -22,7 +22,7 @@ struct KinectOptions {
   // in u and v, which frays depth edges the way the sensor's correlation window does.
   double lateral_sigma_px = 0.8;
   // Disparity is reported in steps of 1/8 px; with the baseline this makes depth steps of
-  // z^2 * step / (f * b): 2.3 mm at 0.95 m.
+  // z^2 * step / (f * b): 2.9 mm at 0.95 m with f = 525 px.
   double disparity_step_px = 0.125;
   double baseline = 0.075;  // m, IR projector to IR camera, along the image's +x axis
   // No data where the surface is seen more obliquely than this (rad, 80 deg).

@@ -23,40 +23,17 @@ ClusterShape MeasureCluster(const io::Points3& points, const std::vector<int>& i
   ClusterShape s;
   s.points = static_cast<int>(indices.size());
   if (indices.empty()) return s;
-  // Millimetres for OpenCV's float geometry, relative to the first point.
-  const Eigen::Vector2d origin = points.row(indices[0]).head<2>().transpose();
-  std::vector<cv::Point2f> xy;
-  xy.reserve(indices.size());
-  for (const int i : indices) {
-    const Eigen::Vector2d p = 1e3 * (points.row(i).head<2>().transpose() - origin);
-    xy.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  // Heights first.
+  std::vector<double> z;
+  z.reserve(indices.size());
+  for (const int i : indices) z.push_back(points(i, 2));
+  std::vector<double> zs = z;
+  const double z80 = Quantile(&zs, 0.8);
+  std::vector<double> upper;
+  for (const double zi : z) {
+    if (zi >= z80) upper.push_back(zi);
   }
-  double yaw = 0.0;
-  if (xy.size() >= 3) {
-    const cv::RotatedRect rect = cv::minAreaRect(xy);
-    yaw = rect.angle * M_PI / 180.0;
-    if (rect.size.height > rect.size.width) yaw += 0.5 * M_PI;
-  }
-  while (yaw > 0.5 * M_PI) yaw -= M_PI;
-  while (yaw <= -0.5 * M_PI) yaw += M_PI;
-  const Eigen::Vector2d ax(std::cos(yaw), std::sin(yaw)), ay(-std::sin(yaw), std::cos(yaw));
-  std::vector<double> along, across, z;
-  for (const int i : indices) {
-    const Eigen::Vector2d p = points.row(i).head<2>().transpose() - origin;
-    along.push_back(ax.dot(p));
-    across.push_back(ay.dot(p));
-    z.push_back(points(i, 2));
-  }
-  const double a0 = Quantile(&along, 0.005), a1 = Quantile(&along, 0.995);
-  const double c0 = Quantile(&across, 0.005), c1 = Quantile(&across, 0.995);
-  s.yaw = yaw;
-  s.length = a1 - a0;
-  s.width = c1 - c0;
-  if (s.width > s.length) {
-    std::swap(s.length, s.width);
-    s.yaw += s.yaw > 0 ? -0.5 * M_PI : 0.5 * M_PI;
-  }
-  s.centre = origin + 0.5 * (a0 + a1) * ax + 0.5 * (c0 + c1) * ay;
+  s.upper_height = Quantile(&upper, 0.5);
 
   // Densest height, 1 mm bins smoothed over 5 mm.
   const double z_max = *std::max_element(z.begin(), z.end());
@@ -88,20 +65,59 @@ ClusterShape MeasureCluster(const io::Points3& points, const std::vector<int>& i
   }
   s.top_height = count > 0 ? sum / count : mode_z;
 
-  // The highest 20 %.
-  std::vector<double> zs = z;
-  const double z80 = Quantile(&zs, 0.8);
-  std::vector<double> upper;
+  // The footprint from the top layer (within 4 mm, about two noise sigmas, of the densest top
+  // or above it): walls seen at a grazing angle scatter by several millimetres sideways under
+  // the sensor's lateral noise, and noise of the tray joins a cluster near its base, but a top
+  // projects onto the footprint as it is.
+  std::vector<int> footprint;
+  for (const int i : indices) {
+    if (points(i, 2) >= s.top_height - 0.004) footprint.push_back(i);
+  }
+  if (footprint.size() < 3) footprint = indices;
+  // Millimetres for OpenCV's float geometry, relative to the first point.
+  const Eigen::Vector2d origin = points.row(footprint[0]).head<2>().transpose();
+  std::vector<cv::Point2f> xy;
+  xy.reserve(footprint.size());
+  for (const int i : footprint) {
+    const Eigen::Vector2d p = 1e3 * (points.row(i).head<2>().transpose() - origin);
+    xy.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  }
+  double yaw = 0.0;
+  if (xy.size() >= 3) {
+    const cv::RotatedRect rect = cv::minAreaRect(xy);
+    yaw = rect.angle * M_PI / 180.0;
+    if (rect.size.height > rect.size.width) yaw += 0.5 * M_PI;
+  }
+  while (yaw > 0.5 * M_PI) yaw -= M_PI;
+  while (yaw <= -0.5 * M_PI) yaw += M_PI;
+  const Eigen::Vector2d ax(std::cos(yaw), std::sin(yaw)), ay(-std::sin(yaw), std::cos(yaw));
+  std::vector<double> along, across;
+  for (const int i : footprint) {
+    const Eigen::Vector2d p = points.row(i).head<2>().transpose() - origin;
+    along.push_back(ax.dot(p));
+    across.push_back(ay.dot(p));
+  }
+  const double a0 = Quantile(&along, 0.005), a1 = Quantile(&along, 0.995);
+  const double c0 = Quantile(&across, 0.005), c1 = Quantile(&across, 0.995);
+  s.yaw = yaw;
+  s.length = a1 - a0;
+  s.width = c1 - c0;
+  if (s.width > s.length) {
+    std::swap(s.length, s.width);
+    s.yaw += s.yaw > 0 ? -0.5 * M_PI : 0.5 * M_PI;
+  }
+  s.centre = origin + 0.5 * (a0 + a1) * ax + 0.5 * (c0 + c1) * ay;
+
+  // The top's centroid: the highest 20 %.
   Eigen::Vector2d top_sum = Eigen::Vector2d::Zero();
+  int top_n = 0;
   for (const int i : indices) {
     if (points(i, 2) >= z80) {
-      upper.push_back(points(i, 2));
       top_sum += points.row(i).head<2>().transpose();
+      ++top_n;
     }
   }
-  s.upper_height = Quantile(&upper, 0.5);
-  s.top_centroid =
-      upper.empty() ? s.centre : Eigen::Vector2d(top_sum / static_cast<double>(upper.size()));
+  s.top_centroid = top_n > 0 ? Eigen::Vector2d(top_sum / top_n) : s.centre;
   return s;
 }
 
@@ -110,6 +126,13 @@ bool ClassifierOptions::IsValid(std::string* error) const {
     if (error != nullptr)
       *error =
           "footprint_tolerance = " + std::to_string(footprint_tolerance) + ": must be positive";
+    return false;
+  }
+  if (!(elongation_tolerance > 0.0)) {
+    if (error != nullptr) {
+      *error =
+          "elongation_tolerance = " + std::to_string(elongation_tolerance) + ": must be positive";
+    }
     return false;
   }
   if (!(height_tolerance > 0.0)) {
@@ -126,6 +149,11 @@ double KindCost(const ClassifierOptions& options, const io::ObjectKind& kind,
   const double length = cylinder ? kind.diameter : std::max(kind.length, kind.width);
   const double width = cylinder ? kind.diameter : std::min(kind.length, kind.width);
   const double height = cylinder ? shape.upper_height : shape.top_height;
+  if (cylinder) {
+    return std::max({std::max(0.0, shape.length - length) / options.elongation_tolerance,
+                     std::abs(shape.width - width) / options.footprint_tolerance,
+                     std::abs(height - kind.height) / options.height_tolerance});
+  }
   return std::max({std::abs(shape.length - length) / options.footprint_tolerance,
                    std::abs(shape.width - width) / options.footprint_tolerance,
                    std::abs(height - kind.height) / options.height_tolerance});

@@ -13,9 +13,9 @@ namespace bodyspace::perception {
 // What a cluster of object points (tray frame) looks like from above.
 struct ClusterShape {
   int points = 0;
-  // The footprint's oriented box: minimum-area rectangle (OpenCV) of the points' (x, y), with
-  // its sides taken between the 0.5 and 99.5 percentiles so that a stray point does not stretch
-  // it.
+  // The footprint's oriented box: minimum-area rectangle (OpenCV) of the (x, y) of the top
+  // layer (points within 4 mm of top_height or above), with its sides taken between the 0.5 and
+  // 99.5 percentiles so that a stray point does not stretch it.
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // m
   double yaw = 0.0;                                  // rad of the long side, in (-pi/2, pi/2]
   double length = 0.0;                               // m, long side
@@ -33,6 +33,10 @@ ClusterShape MeasureCluster(const io::Points3& points_in_tray, const std::vector
 struct ClassifierOptions {
   double footprint_tolerance = 0.006;  // m a side may differ from the catalogue's
   double height_tolerance = 0.005;     // m the height may differ
+  // m a cylinder's long side may exceed its diameter: the sensor's lateral noise scatters the
+  // points of a wall seen at a grazing angle towards the camera (up to 6 mm at the tray's far
+  // corners), so the side along the line of sight grows while the one across it does not.
+  double elongation_tolerance = 0.012;
 
   bool IsValid(std::string* error) const;
 };

@@ -32,6 +32,19 @@ bool PerceptionOptions::IsValid(std::string* error) const {
       !nested(pose.IsValid(&e), "pose") || !nested(holes.IsValid(&e), "holes")) {
     return false;
   }
+  if (!(resplit_inlier_share >= 0.0 && resplit_inlier_share <= 1.0)) {
+    if (error != nullptr) {
+      *error =
+          "resplit_inlier_share = " + std::to_string(resplit_inlier_share) + ": must be in [0, 1]";
+    }
+    return false;
+  }
+  if (max_kmeans_parts < 1 || max_kmeans_parts > 16) {
+    if (error != nullptr) {
+      *error = "max_kmeans_parts = " + std::to_string(max_kmeans_parts) + ": must be in 1..16";
+    }
+    return false;
+  }
   if (!(max_separation_push >= 0.0 && max_separation_push < 0.05)) {
     if (error != nullptr) {
       *error = "max_separation_push = " + std::to_string(max_separation_push) +
@@ -69,8 +82,9 @@ std::string PerceptionSummary::FullReport() const {
     << "  clusters        " << clusters << " (" << split_clusters << " split, " << unexplained
     << " unexplained, " << absorbed << " absorbed into holes)\n"
     << "  objects         " << objects << " (" << stands << " stands, " << parts << " parts)\n"
-    << "  holes           " << holes << " (" << filled_holes << " filled)\n"
-    << "  times           extract " << 1e3 * extract_time << " ms, cluster+classify "
+    << "  holes           " << holes << " (" << filled_holes << " filled)\n";
+  for (const std::string& n : notes) s << "  note            " << n << "\n";
+  s << "  times           extract " << 1e3 * extract_time << " ms, cluster+classify "
     << 1e3 * cluster_time << " ms, pose+holes " << 1e3 * pose_time << " ms, total "
     << 1e3 * total_time << " ms\n";
   return s.str();
@@ -109,6 +123,18 @@ double NormaliseHalfTurn(double yaw) {
 }
 
 // The id prefix of a kind: "fuse" for "fuse-14x51", "stand" for "stand-3x14".
+std::string Describe(const ClusterShape& shape, const Classification& c) {
+  std::ostringstream s;
+  s.precision(1);
+  s << std::fixed << shape.points << " points at (" << 1e3 * shape.centre.x() << ", "
+    << 1e3 * shape.centre.y() << ") mm: " << 1e3 * shape.length << " x " << 1e3 * shape.width
+    << " mm, top " << 1e3 * shape.top_height << " mm, upper " << 1e3 * shape.upper_height
+    << " mm; nearest " << (c.nearest != nullptr ? c.nearest->name : std::string("none"));
+  s.precision(2);
+  s << " (cost " << c.cost << ")";
+  return s.str();
+}
+
 std::string IdPrefix(const io::ObjectKind& kind) {
   const auto dash = kind.name.find('-');
   std::string p = dash == std::string::npos ? kind.name : kind.name.substr(0, dash);
@@ -153,6 +179,43 @@ PerceptionSummary Perceiver::Run(const io::Points3& world_points, io::Scene* sce
   summary.clusters = static_cast<int>(clusters.size());
   std::vector<Candidate> candidates;
   std::vector<Candidate> unexplained;
+  auto classify_all = [&](const std::vector<std::vector<int>>& pieces) {
+    std::vector<Candidate> out;
+    for (const std::vector<int>& piece : pieces) {
+      Candidate p{piece, MeasureCluster(pts, piece), {}, {}, 0.0, true};
+      p.classification = ClassifyCluster(options_.classifier, catalogue, p.shape);
+      out.push_back(std::move(p));
+    }
+    return out;
+  };
+  auto all_explained = [](const std::vector<Candidate>& pieces) {
+    return pieces.size() > 1 && std::all_of(pieces.begin(), pieces.end(), [](const Candidate& p) {
+             return p.classification.kind != nullptr;
+           });
+  };
+  // k-means divides anything: its parts must also lie as far apart as objects that touch
+  // (centres at least 80 % of the sum of the footprint radii), or one object was halved.
+  auto apart = [](const std::vector<Candidate>& pieces) {
+    for (std::size_t a = 0; a < pieces.size(); ++a) {
+      for (std::size_t b = a + 1; b < pieces.size(); ++b) {
+        const double d = (pieces[a].shape.centre - pieces[b].shape.centre).norm();
+        const double r = pieces[a].classification.kind->FootprintRadius() +
+                         pieces[b].classification.kind->FootprintRadius();
+        if (d < 0.8 * r) return false;
+      }
+    }
+    return true;
+  };
+  // Touching objects: first where the footprint narrows (any sizes), then, for touching objects
+  // of one size whose necks the outline hides, k-means of the footprint.
+  auto split = [&](const std::vector<int>& cluster) {
+    std::vector<Candidate> pieces = classify_all(SplitFootprint(options_.split, pts, cluster));
+    for (int k = 2; k <= options_.max_kmeans_parts && !all_explained(pieces); ++k) {
+      std::vector<Candidate> by_kmeans = classify_all(KMeansFootprint(pts, cluster, k));
+      if (all_explained(by_kmeans) && apart(by_kmeans)) pieces = std::move(by_kmeans);
+    }
+    return pieces;
+  };
   for (const std::vector<int>& cluster : clusters) {
     Candidate c{cluster, MeasureCluster(pts, cluster), {}, {}, 0.0, true};
     c.classification = ClassifyCluster(options_.classifier, catalogue, c.shape);
@@ -160,11 +223,9 @@ PerceptionSummary Perceiver::Run(const io::Points3& world_points, io::Scene* sce
       candidates.push_back(std::move(c));
       continue;
     }
-    const std::vector<std::vector<int>> pieces = SplitFootprint(options_.split, pts, cluster);
+    std::vector<Candidate> pieces = split(cluster);
     if (pieces.size() > 1) ++summary.split_clusters;
-    for (const std::vector<int>& piece : pieces) {
-      Candidate p{piece, MeasureCluster(pts, piece), {}, {}, 0.0, true};
-      p.classification = ClassifyCluster(options_.classifier, catalogue, p.shape);
+    for (Candidate& p : pieces) {
       (p.classification.kind != nullptr ? candidates : unexplained).push_back(std::move(p));
     }
   }
@@ -176,24 +237,51 @@ PerceptionSummary Perceiver::Run(const io::Points3& world_points, io::Scene* sce
                    [](const Candidate& a, const Candidate& b) {
                      return a.classification.kind->IsStand() > b.classification.kind->IsStand();
                    });
-  for (Candidate& c : candidates) {
-    const io::ObjectKind& kind = *c.classification.kind;
+  auto fit = [&](Candidate* c) {
+    const io::ObjectKind& kind = *c->classification.kind;
     PlanarPose initial;
     // A cylinder's top disc projects onto its footprint, its near wall only inside it, so the
     // top's centroid is an unbiased start; a box's oriented outline is.
-    initial.xy = kind.shape == io::ShapeKind::kCylinder ? c.shape.top_centroid : c.shape.centre;
-    initial.yaw = kind.shape == io::ShapeKind::kCylinder ? 0.0 : c.shape.yaw;
-    c.fit = refiner_->Refine(kind, pts, c.indices, initial);
+    initial.xy = kind.shape == io::ShapeKind::kCylinder ? c->shape.top_centroid : c->shape.centre;
+    initial.yaw = kind.shape == io::ShapeKind::kCylinder ? 0.0 : c->shape.yaw;
+    c->fit = refiner_->Refine(kind, pts, c->indices, initial);
     // Round parts have no yaw; boxes are taken as symmetric under a half turn (the catalogue's
     // stands are, holes included).
-    c.fit.pose.yaw = kind.shape == io::ShapeKind::kBox ? NormaliseHalfTurn(c.fit.pose.yaw) : 0.0;
-    const Classification& cl = c.classification;
+    c->fit.pose.yaw = kind.shape == io::ShapeKind::kBox ? NormaliseHalfTurn(c->fit.pose.yaw) : 0.0;
+    const Classification& cl = c->classification;
     // Confidence: how well the class fits and stands apart from the next, times the share of
     // the points the fitted model explains.
     const double class_fit = std::clamp(1.0 - 0.5 * cl.cost, 0.0, 1.0);
     const double class_gap = std::clamp(cl.runner_up - cl.cost, 0.0, 1.0);
-    c.confidence = std::clamp(class_fit * class_gap * c.fit.inlier_share, 0.0, 1.0);
+    c->confidence = std::clamp(class_fit * class_gap * c->fit.inlier_share, 0.0, 1.0);
+  };
+  std::vector<Candidate> fitted;
+  for (Candidate& c : candidates) {
+    fit(&c);
+    // A model that explains few of its cluster's points may be two touching objects that
+    // passed for one (two fuses in a row look like one fuse seen at a grazing angle): split and
+    // keep the pieces when each is explained and they fit clearly better.
+    if (c.fit.inlier_share < options_.resplit_inlier_share) {
+      std::vector<Candidate> pieces = split(c.indices);
+      bool better = pieces.size() > 1;
+      double share = 0.0;
+      for (Candidate& p : pieces) {
+        if (p.classification.kind == nullptr) {
+          better = false;
+          break;
+        }
+        fit(&p);
+        share += p.fit.inlier_share * static_cast<double>(p.indices.size());
+      }
+      if (better && share / static_cast<double>(c.indices.size()) > c.fit.inlier_share + 0.1) {
+        ++summary.split_clusters;
+        for (Candidate& p : pieces) fitted.push_back(std::move(p));
+        continue;
+      }
+    }
+    fitted.push_back(std::move(c));
   }
+  candidates = std::move(fitted);
 
   // A part's top seen as its own cluster inside a detected stand's footprint is in a hole.
   for (Candidate& part : candidates) {
@@ -238,7 +326,10 @@ PerceptionSummary Perceiver::Run(const io::Points3& world_points, io::Scene* sce
       }
       if (!separated) {
         mover.fit.pose.xy = origin;
-        (a.confidence >= b.confidence ? b : a).keep = false;
+        Candidate& dropped = a.confidence >= b.confidence ? b : a;
+        dropped.keep = false;
+        summary.notes.push_back("dropped (overlaps a more confident detection) " +
+                                Describe(dropped.shape, dropped.classification));
         ++summary.unexplained;
       }
     }
@@ -300,6 +391,9 @@ PerceptionSummary Perceiver::Run(const io::Points3& world_points, io::Scene* sce
     if (detections != nullptr) detections->push_back(std::move(d));
   }
   summary.unexplained += static_cast<int>(unexplained.size());
+  for (const Candidate& u : unexplained) {
+    summary.notes.push_back("unexplained " + Describe(u.shape, u.classification));
+  }
   summary.objects = static_cast<int>(scene->objects.size());
   summary.pose_time = since(t0);
   summary.status = PerceptionStatus::kSuccess;

@@ -29,6 +29,12 @@ struct PerceptionOptions {
   // Two detections whose footprints overlap are pushed apart (solid objects do not
   // interpenetrate) by at most this much each (m); beyond it the less confident one is dropped.
   double max_separation_push = 0.003;
+  // A cluster no kind explains and whose footprint shows no neck is tried as 2 .. this many
+  // touching objects of similar size (k-means of its footprint).
+  int max_kmeans_parts = 4;
+  // A detection whose fitted model explains less than this share of its cluster's points is
+  // tried as several touching objects.
+  double resplit_inlier_share = 0.6;
 
   bool IsValid(std::string* error) const;
 };
@@ -65,6 +71,9 @@ struct PerceptionSummary {
   int parts = 0;  // loose parts (fuses)
   int holes = 0;
   int filled_holes = 0;
+  // One line per cluster (or piece) left unexplained and per dropped detection: where, its
+  // shape and the nearest kind.
+  std::vector<std::string> notes;
   double extract_time = 0.0;  // s, crop and plane
   double cluster_time = 0.0;  // s, clustering, splitting, classification
   double pose_time = 0.0;     // s, ICP and holes

@@ -18,12 +18,19 @@ struct PlanarPose {
 };
 
 struct PoseRefinementOptions {
-  double model_spacing = 0.001;           // m between model surface points
-  int max_iterations = 40;                // per ICP pass
-  double max_correspondence = 0.006;      // m, first pass (the initial box is within a few mm)
-  double final_correspondence = 0.003;    // m, second pass, about 1.5 sigma of the sensor noise
-  double transformation_epsilon = 1e-12;  // squared change that ends a pass
-  int max_source_points = 2500;           // observed points used (a regular subsample beyond)
+  double model_spacing = 0.001;         // m between model surface points
+  int max_iterations = 40;              // per ICP pass
+  double max_correspondence = 0.006;    // m, first pass (the initial box is within a few mm)
+  double final_correspondence = 0.003;  // m, second pass, about 1.5 sigma of the sensor noise
+  // A pass ends when an iteration moves the pose by less than this squared translation (m^2,
+  // 1e-10: 10 um) and turns it by less than acos(rotation_epsilon) (1 - 1e-8: 0.008 deg).
+  double transformation_epsilon = 1e-10;
+  double rotation_epsilon = 1.0 - 1e-8;
+  int max_source_points = 1500;  // observed points used (a regular subsample beyond)
+  // m; points of a box's top farther than this from its edges and holes carry only its height
+  // and are thinned to one in interior_stride.
+  double interior_band = 0.006;
+  int interior_stride = 8;
   // m; points of a stand's cluster higher than its top by this are parts in its holes and stay
   // out of the stand's fit.
   double above_top_cut = 0.005;
@@ -34,6 +41,8 @@ struct PoseRefinementOptions {
 struct PoseFit {
   PlanarPose pose;
   bool converged = false;
+  int iterations = 0;  // ICP iterations of both passes
+  double time = 0.0;   // s
   int source_points = 0;
   double rmse = 0.0;          // m, of the inliers' distances to the model after the fit
   double inlier_share = 0.0;  // of the source points within final_correspondence of the model

@@ -2,6 +2,8 @@
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PointIndices.h>
+#include <pcl/common/centroid.h>
+#include <pcl/common/eigen.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
@@ -118,21 +120,37 @@ TrayExtraction ExtractObjectPoints(const TrayExtractionOptions& options,
   plane.coefficients = c;
   plane.inliers = static_cast<int>(inliers.indices.size());
 
-  // Robust spread of the tray's points about the plane (median absolute deviation).
-  std::vector<double> residuals;
-  residuals.reserve(inliers.indices.size());
-  for (const int i : inliers.indices) {
-    const auto& p = (*sample)[static_cast<std::size_t>(i)];
-    residuals.push_back(c.head<3>().dot(p.getVector3fMap().cast<double>()) + c.w());
+  // Refit and spread. RANSAC's plane comes from three points and PCL's refinement uses only
+  // the points within the RANSAC threshold (about 2 sigma of the Kinect's noise here), which
+  // leaves a tilt of up to 0.1 deg. So: least squares (PCL's centroid and covariance, the normal of
+  // smallest variance) over the points within 3 sigma of the current plane, with sigma the RMS of
+  // those residuals, three times, starting from a band of 3 RANSAC thresholds. (A median
+  // absolute deviation would be biased: the Kinect's depth is quantised in steps of 2-3 mm,
+  // comparable to its noise, so the residuals take few distinct values.)
+  double band = 3.0 * options.ransac_threshold;
+  pcl::Indices near;
+  for (int round = 0; round < 3; ++round) {
+    near.clear();
+    double sum2 = 0.0;
+    for (std::size_t i = 0; i < sample->size(); ++i) {
+      const double r = c.head<3>().dot((*sample)[i].getVector3fMap().cast<double>()) + c.w();
+      if (std::abs(r) > band) continue;
+      near.push_back(static_cast<int>(i));
+      sum2 += r * r;
+    }
+    Require(near.size() >= 3, "point cloud", "too few points on the tray plane");
+    plane.sigma = std::sqrt(sum2 / static_cast<double>(near.size()));
+    Eigen::Matrix3d covariance;
+    Eigen::Vector4d centroid;
+    pcl::computeMeanAndCovarianceMatrix(*sample, near, covariance, centroid);
+    double eigenvalue = 0.0;
+    Eigen::Vector3d normal;
+    pcl::eigen33(covariance, eigenvalue, normal);
+    if (normal.z() < 0.0) normal = -normal;
+    c << normal, -normal.dot(centroid.head<3>());
+    band = std::max(3.0 * plane.sigma, 1e-6);
   }
-  auto median_of = [](std::vector<double> v) {
-    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-    std::nth_element(v.begin(), mid, v.end());
-    return *mid;
-  };
-  const double med = median_of(residuals);
-  for (double& r : residuals) r = std::abs(r - med);
-  plane.sigma = 1.4826 * median_of(residuals);
+  plane.coefficients = c;
   plane.height_cut = std::clamp(options.sigmas * plane.sigma, options.min_height, options.max_cut);
 
   const Eigen::Vector3d normal = c.head<3>();

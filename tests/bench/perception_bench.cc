@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -20,6 +21,9 @@
 #include "hw/cell.h"
 #include "hw/render.h"
 #include "io/atomic_file.h"
+#include "io/error.h"
+#include "io/frame_format.h"
+#include "io/manifest.h"
 #include "io/progress.h"
 #include "perception/detection_metrics.h"
 #include "perception/perceive.h"
@@ -47,7 +51,11 @@ struct Tally {
       hole_state_correct = 0;
   std::vector<double> part_errors, stand_errors, stand_yaw_errors, hole_errors;
   std::vector<double> wall_ms, cpu_ms, render_ms;
-  std::vector<double> wall_ms_10, cpu_ms_10;  // scenes of at least 10 objects
+  std::vector<double> extract_ms, cluster_ms, pose_ms;  // wall time of the pipeline's stages
+  std::vector<double> icp_iterations;                   // per object, both passes
+  std::vector<double> icp_stand_ms, icp_part_ms;        // wall time of one object's ICP
+  nlohmann::json failures = nlohmann::json::array();    // misses, false positives, wrong kinds
+  std::vector<double> wall_ms_10, cpu_ms_10;            // scenes of at least 10 objects
 
   void Add(const perception::SceneComparison& c) {
     truth += c.truth_objects;
@@ -72,6 +80,7 @@ struct Tally {
     kind_correct += t.kind_correct;
     holes += t.holes;
     hole_state_correct += t.hole_state_correct;
+    for (const auto& f : t.failures) failures.push_back(f);
     for (auto [to, from] : {std::pair{&part_errors, &t.part_errors},
                             {&stand_errors, &t.stand_errors},
                             {&stand_yaw_errors, &t.stand_yaw_errors},
@@ -80,7 +89,13 @@ struct Tally {
                             {&cpu_ms, &t.cpu_ms},
                             {&render_ms, &t.render_ms},
                             {&wall_ms_10, &t.wall_ms_10},
-                            {&cpu_ms_10, &t.cpu_ms_10}}) {
+                            {&cpu_ms_10, &t.cpu_ms_10},
+                            {&extract_ms, &t.extract_ms},
+                            {&cluster_ms, &t.cluster_ms},
+                            {&pose_ms, &t.pose_ms},
+                            {&icp_iterations, &t.icp_iterations},
+                            {&icp_stand_ms, &t.icp_stand_ms},
+                            {&icp_part_ms, &t.icp_part_ms}}) {
       to->insert(to->end(), from->begin(), from->end());
     }
   }
@@ -117,7 +132,16 @@ struct Tally {
          {{"median", Quantile(cpu_ms, 0.5)},
           {"p95", Quantile(cpu_ms, 0.95)},
           {"max", Quantile(cpu_ms, 1.0)}}},
-        {"render_wall_ms", {{"median", Quantile(render_ms, 0.5)}}}};
+        {"render_wall_ms", {{"median", Quantile(render_ms, 0.5)}}},
+        {"failures", failures},
+        {"stage_wall_ms_median",
+         {{"crop_and_plane", Quantile(extract_ms, 0.5)},
+          {"cluster_split_classify", Quantile(cluster_ms, 0.5)},
+          {"icp_and_holes", Quantile(pose_ms, 0.5)}}},
+        {"icp_iterations",
+         {{"median", Quantile(icp_iterations, 0.5)}, {"max", Quantile(icp_iterations, 1.0)}}},
+        {"icp_wall_ms_median",
+         {{"stand", Quantile(icp_stand_ms, 0.5)}, {"part", Quantile(icp_part_ms, 0.5)}}}};
     if (!cpu_ms_10.empty()) {
       j["perceive_10_objects_cpu_ms"] = {{"median", Quantile(cpu_ms_10, 0.5)},
                                          {"p95", Quantile(cpu_ms_10, 0.95)},
@@ -150,11 +174,16 @@ int main(int argc, char** argv) {
   unsigned seed0 = 1000;
   double fill = 0.35;
   std::string out = "bench_perception.json";
+  std::vector<std::string> only_kinds;
+  std::string keep_failures;
   CLI::App app("perception accuracy and speed on simulated Kinect frames");
   app.add_option("--scenes", scenes, "scenes per layout kind")->capture_default_str();
   app.add_option("--seed", seed0, "first seed (tests use seeds below 100)")->capture_default_str();
   app.add_option("--fill", fill, "probability that a hole holds a part")->capture_default_str();
   app.add_option("--out", out, "JSON table to write")->capture_default_str();
+  app.add_option("--kind", only_kinds, "only these layout kinds (repeatable; default: all)");
+  app.add_option("--keep-failures", keep_failures,
+                 "write truth.json, frame/ and detected.json of every scene with a failure here");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -163,7 +192,11 @@ int main(int argc, char** argv) {
     const perception::Perceiver perceiver(desc, perception::PerceptionOptions{});
     hw::RenderOptions render;
     render.noise = hw::DepthNoise::kKinect;
-    const std::vector<datasets::LayoutKind> kinds = datasets::AllLayoutKinds();
+    std::vector<datasets::LayoutKind> kinds = datasets::AllLayoutKinds();
+    if (!only_kinds.empty()) {
+      kinds.clear();
+      for (const std::string& k : only_kinds) kinds.push_back(datasets::LayoutKindFromString(k));
+    }
     std::map<std::string, Tally> per_kind;
     io::Progress progress("perception bench", static_cast<std::int64_t>(kinds.size()) * scenes);
     std::int64_t done = 0;
@@ -171,7 +204,8 @@ int main(int argc, char** argv) {
     for (std::size_t ki = 0; ki < kinds.size(); ++ki) {
       Tally& tally = per_kind[datasets::ToString(kinds[ki])];
       for (int k = 0; k < scenes; ++k) {
-        const unsigned seed = seed0 + static_cast<unsigned>(1000 * ki + k);
+        const unsigned seed =
+            seed0 + 1000 * static_cast<unsigned>(kinds[ki]) + static_cast<unsigned>(k);
         datasets::SceneOptions so;
         so.kind = kinds[ki];
         so.seed = seed;
@@ -196,16 +230,60 @@ int main(int argc, char** argv) {
         io::Scene detected;
         const auto wall0 = std::chrono::steady_clock::now();
         const double cpu0 = ThreadCpuSeconds();
-        const perception::PerceptionSummary ps = perceiver.Run(points, &detected);
+        std::vector<perception::Detection> details;
+        const perception::PerceptionSummary ps = perceiver.Run(points, &detected, &details);
         const double cpu_ms = 1e3 * (ThreadCpuSeconds() - cpu0);
         const double wall_ms =
             1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
         if (!ps.IsSuccess()) throw Error(ps.BriefReport());
-        tally.Add(perception::CompareScenes(truth, detected, desc.catalogue));
+        const perception::SceneComparison cmp =
+            perception::CompareScenes(truth, detected, desc.catalogue);
+        tally.Add(cmp);
+        std::vector<bool> matched(detected.objects.size(), false);
+        for (const auto& m : cmp.matches) {
+          const io::SceneObject& t = truth.objects[static_cast<std::size_t>(m.truth)];
+          if (m.detected >= 0) matched[static_cast<std::size_t>(m.detected)] = true;
+          if (m.detected < 0 || !m.kind_correct) {
+            tally.failures.push_back({{"seed", seed},
+                                      {"what", m.detected < 0 ? "missed" : "wrong kind"},
+                                      {"id", t.id},
+                                      {"kind", t.kind},
+                                      {"position", {t.position.x(), t.position.y()}}});
+          }
+        }
+        const bool failed = cmp.matched < cmp.truth_objects || cmp.kind_correct < cmp.matched ||
+                            cmp.false_positives > 0 || cmp.hole_state_correct < cmp.holes;
+        if (failed && !keep_failures.empty()) {
+          const std::filesystem::path dir =
+              std::filesystem::path(keep_failures) /
+              (std::string(datasets::ToString(kinds[ki])) + "_" + std::to_string(seed));
+          std::filesystem::create_directories(dir);
+          io::WriteScene((dir / "truth.json").string(), truth);
+          io::WriteScene((dir / "detected.json").string(), detected);
+          io::ArtifactWriter w(dir / "frame", io::kFrameKind, true);
+          io::WriteFrameFiles(w.PathFor(io::kFrameCameraFile).parent_path(), frame);
+          w.Commit();
+        }
+        for (std::size_t d = 0; d < detected.objects.size(); ++d) {
+          if (matched[d]) continue;
+          const io::SceneObject& o = detected.objects[d];
+          tally.failures.push_back({{"seed", seed},
+                                    {"what", "false positive"},
+                                    {"kind", o.kind},
+                                    {"position", {o.position.x(), o.position.y()}}});
+        }
         ++tally.scenes;
         tally.wall_ms.push_back(wall_ms);
         tally.cpu_ms.push_back(cpu_ms);
         tally.render_ms.push_back(1e3 * rs.total_time);
+        tally.extract_ms.push_back(1e3 * ps.extract_time);
+        tally.cluster_ms.push_back(1e3 * ps.cluster_time);
+        tally.pose_ms.push_back(1e3 * ps.pose_time);
+        for (const auto& d : details) {
+          tally.icp_iterations.push_back(d.fit.iterations);
+          (desc.catalogue.Get(d.object.kind).IsStand() ? tally.icp_stand_ms : tally.icp_part_ms)
+              .push_back(1e3 * d.fit.time);
+        }
         if (truth.objects.size() >= 10) {
           tally.wall_ms_10.push_back(wall_ms);
           tally.cpu_ms_10.push_back(cpu_ms);
@@ -263,6 +341,7 @@ int main(int argc, char** argv) {
       std::cout << "10-object scenes: cpu ms " << table["all"]["perceive_10_objects_cpu_ms"].dump()
                 << "\n";
     }
+    std::cout << "stage wall ms (median): " << table["all"]["stage_wall_ms_median"].dump() << "\n";
     std::cout << "model setup " << 1e3 * perceiver.setup_time() << " ms; scene generation failures "
               << generation_failures << "\nwrote " << out << "\n";
   } catch (const std::exception& e) {

@@ -1,5 +1,3 @@
-// The detection pipeline is work in progress (issue 5 open): the tests marked DISABLED_ fail on
-// the current pipeline and are kept, unchanged, as the acceptance tests it must pass.
 #include "perception/perceive.h"
 
 #include <gmock/gmock.h>
@@ -69,7 +67,7 @@ io::Scene FixedScene() {
   return s;
 }
 
-TEST(Perceive, DISABLED_FixedSceneIsDetectedCompletely) {
+TEST(Perceive, FixedSceneIsDetectedCompletely) {
   const io::Scene truth = FixedScene();
   PerceptionSummary summary;
   const io::Scene detected = Perceive(Render(truth, 7), &summary);
@@ -93,7 +91,7 @@ TEST(Perceive, DISABLED_FixedSceneIsDetectedCompletely) {
   EXPECT_NO_THROW(io::ReadScene(text, ReferenceCell().catalogue, "detected.json"));
 }
 
-TEST(Perceive, DISABLED_PartStandingInAHoleIsAFilledHoleNotALoosePart) {
+TEST(Perceive, PartStandingInAHoleIsAFilledHoleNotALoosePart) {
   io::Scene truth;
   // Under the camera (no wall of the part in view: its top is a separate patch 26 mm above the
   // stand's) and near the edge of the view.
@@ -109,7 +107,7 @@ TEST(Perceive, DISABLED_PartStandingInAHoleIsAFilledHoleNotALoosePart) {
   EXPECT_EQ(c.hole_state_correct, 7);
 }
 
-TEST(Perceive, DISABLED_TouchingObjectsAreSeparateDetections) {
+TEST(Perceive, TouchingObjectsAreSeparateDetections) {
   io::Scene truth;
   const double d14 = 0.014 + 1e-5, d10 = 0.010 + 1e-5;
   truth.objects = {Object("fuse1", "fuse-14x51", 0.10, 0.20),
@@ -133,7 +131,7 @@ TEST(Perceive, DISABLED_TouchingObjectsAreSeparateDetections) {
   EXPECT_NO_THROW(io::ReadScene(text, ReferenceCell().catalogue, "detected.json"));
 }
 
-TEST(Perceive, DISABLED_EmptyTrayGivesAnEmptyScene) {
+TEST(Perceive, EmptyTrayGivesAnEmptyScene) {
   PerceptionSummary summary;
   const io::Scene detected = Perceive(Render(io::Scene{}, 4), &summary);
   EXPECT_TRUE(detected.objects.empty()) << summary.FullReport();
@@ -200,7 +198,7 @@ class PerceiveStage : public ::testing::Test {
   fs::path frame_dir_;
 };
 
-TEST_F(PerceiveStage, DISABLED_FrameAndItsCloudGiveTheSameScene) {
+TEST_F(PerceiveStage, FrameAndItsCloudGiveTheSameScene) {
   PerceiveStageOptions o = Options();
   o.debug_png = dir_ / "debug.png";
   EXPECT_EQ(RunPerceiveStage(o).objects, 6);
