@@ -1,0 +1,62 @@
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hw/cell.h"
+#include "learn/body_model.h"
+#include "learn/reward_field.h"
+#include "learn/space_map.h"
+#include "plan/jaw_sensor.h"
+#include "plan/tcp_sensor.h"
+
+namespace bodyspace::plan {
+
+// What one arm knows about itself and its space (the planner's "state space" in OMPL terms):
+// its learnt body model, its learnt peripersonal space map and the reward field over that map.
+// Nothing here is the arm's true kinematics.
+struct ArmModels {
+  std::string arm;  // name in the cell
+  learn::BodyModel body;
+  learn::SpaceMap map;
+  learn::RewardField reward;
+};
+
+// The paper's default reward field for `arm` standing where the cell places it.
+ArmModels MakeArmModels(const hw::Arm& arm, learn::BodyModel body, learn::SpaceMap map,
+                        const learn::RewardOptions& reward = {});
+
+// Loads MODELS_DIR/<arm>/body (a body-model artifact) and MODELS_DIR/<arm>/space (a space-map
+// artifact) for every arm of the cell, in the cell's order. Throws Error naming the missing or
+// broken artifact and the arm.
+std::vector<ArmModels> LoadArmModels(const hw::Cell& cell, const std::filesystem::path& models_dir,
+                                     const learn::RewardOptions& reward = {});
+
+// The cell as the planner sees it: every arm's learnt models and its tool sensor (the camera
+// feedback that closes PMP's loop; in simulation hw's kinematics stand in for it, see
+// plan/tcp_sensor.h). Owns the sensors; the cell and the models must outlive it.
+class PlanningSpace {
+ public:
+  // `models` in the cell's arm order. With `closed_loop` false PMP runs on the model alone.
+  PlanningSpace(const hw::Cell& cell, const std::vector<ArmModels>& models,
+                bool closed_loop = true);
+
+  const hw::Cell& cell() const { return cell_; }
+  int num_arms() const { return static_cast<int>(models_.size()); }
+  const ArmModels& models(int arm) const { return models_[arm]; }
+  const hw::Arm& arm(int arm) const { return cell_.arms()[arm]; }
+  // nullptr when planning open loop.
+  const TcpSensor* sensor(int arm) const { return sensors_[arm].get(); }
+  // Which way the jaws open (turning j6 to clear the neighbours of a part or hole).
+  const JawSensor& jaw_sensor(int arm) const { return *jaw_sensors_[arm]; }
+
+ private:
+  const hw::Cell& cell_;
+  const std::vector<ArmModels>& models_;
+  std::vector<std::unique_ptr<TcpSensor>> sensors_;
+  std::vector<std::unique_ptr<JawSensor>> jaw_sensors_;
+};
+
+}  // namespace bodyspace::plan

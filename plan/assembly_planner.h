@@ -1,0 +1,141 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hw/trajectory_timing.h"
+#include "io/program.h"
+#include "learn/space_activity.h"
+#include "learn/space_empty_area.h"
+#include "learn/space_shared.h"
+#include "plan/arm_models.h"
+#include "plan/assembly_problem.h"
+#include "plan/motion_checker.h"
+#include "plan/pmp.h"
+
+namespace bodyspace::plan {
+
+// The fuse-box assembly planner (Bhat & Mohan 2018, "Coupled Interaction Between Internal Models
+// of Body and Space", "Goal-Directed Spatial Reasoning for Joint Operation in Shared Workspace",
+// "Cooperation Between the Robots"). Roles are kept apart as in OMPL: the PlanningSpace (every
+// arm's learnt body and space models), the MotionChecker (what is allowed between arms), the
+// AssemblyProblem (what is asked) and the planner (the algorithm).
+struct AssemblyPlannerOptions {
+  PmpOptions pmp = [] {
+    PmpOptions o;
+    // A release needs the part's axis within 1 mm of the hole's (cell.md): half of it for the
+    // arm, the rest for how the part hangs in the fingers (compensated, see below).
+    o.reach_tolerance = 0.5e-3;
+    o.feedback_tolerance = 5e-5;
+    o.max_feedback_rounds = 8;
+    return o;
+  }();
+  MotionCheckOptions motion;
+  hw::TrajectoryTimingOptions timing;  // speed override 30 % by default
+  // Height of the approach points above a grasp or insertion point (m): descents and ascents
+  // are vertical over this; transits between approach points keep a held 51 mm fuse above
+  // the tops of fuses standing in holes (66 mm above the tray).
+  double approach_height = 0.10;
+  double gripper_time = 0.5;  // s per grasp and per release (the PG70 needs about 0.2 s)
+  // A part or hole farther than this from every neuron of an arm's space map lies outside
+  // that arm's peripersonal space (m); PMP is not even asked.
+  double map_coverage = 0.06;
+  // One arm in the shared cell at a time: every sub-task waits for every earlier one. The
+  // conservative plan the verifier falls back to.
+  bool serialise_all = false;
+  // Cooperation by relocation to the empty area of the shared workspace.
+  bool relocation = true;
+  learn::ActivityOptions activity;
+  learn::SharedWorkspaceOptions shared;
+  learn::EmptyAreaOptions empty_area;
+  int max_sub_tasks = 200;  // a bound on the event loop
+
+  bool IsValid(std::string* error) const;
+};
+
+enum class PlanStatus {
+  kNotRun,
+  kComplete,        // every fuse is planned into a hole
+  kPartial,         // some fuses cannot be placed (see unplaced)
+  kNothingToDo,     // no fuse, or no free hole
+  kInvalidOptions,  // see AssemblyPlannerOptions::IsValid
+  kFailed,          // no program that passes the simulator (PlanAndVerify)
+};
+const char* ToString(PlanStatus status);
+
+// One sub-task of one arm: from home to a part, to a hole (or the empty area), back home.
+struct SubTask {
+  int arm = -1;
+  std::string arm_name;
+  std::string part;
+  std::optional<std::string> hole;  // empty: the part is put down on the tray (relocation)
+  bool relocation = false;
+  std::string for_arm;  // relocation: the arm that is to take the part
+  Eigen::Vector3d grasp_tcp = Eigen::Vector3d::Zero();    // world, m
+  Eigen::Vector3d release_tcp = Eigen::Vector3d::Zero();  // world, m
+  double decided_at = 0.0;                                // s, when the arm chose it
+  double t_start = 0.0;                                   // s, its first motion
+  double t_end = 0.0;                                     // s, back home
+  double waited = 0.0;      // s spent waiting for other arms before it
+  std::string waited_for;   // "<arm>#<step>" or empty
+  std::string wait_reason;  // "collision", "part", "idle", "serial"
+  int first_step = 0;       // program steps of the arm (the wait included)
+  int last_step = 0;
+  double score = 0.0;                            // activity x reward of the part in the arm's map
+  std::vector<Eigen::Vector3d> anticipated_tcp;  // the model's TCP along the motions
+};
+
+// One decision of one arm (a panel of the paper's Fig. 6).
+struct Decision {
+  double time = 0.0;
+  int arm = -1;
+  int sub_task = -1;                                    // index into PlanResult::sub_tasks
+  std::vector<std::pair<std::string, double>> ranking;  // parts by activity x reward
+  std::vector<Eigen::Vector3d> conflicts;  // anticipated collision points that forced a wait
+};
+
+struct UnplacedPart {
+  std::string part;
+  std::string reason;
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kNotRun;
+  std::string message;
+  io::Program program;
+  std::vector<SubTask> sub_tasks;
+  std::vector<Decision> decisions;
+  std::vector<UnplacedPart> unplaced;
+  int insertions = 0;
+  int relocations = 0;
+  int waits = 0;
+  double wait_time = 0.0;      // s, summed over arms
+  double makespan = 0.0;       // s
+  int reaches = 0;             // PMP internal simulations
+  double planning_time = 0.0;  // s
+
+  bool ok() const {
+    return status == PlanStatus::kComplete || status == PlanStatus::kPartial ||
+           status == PlanStatus::kNothingToDo;
+  }
+  std::string BriefReport() const;
+  std::string FullReport() const;
+};
+
+// The algorithm, behind a small interface so that variants can be compared on the same
+// fixtures. Solve() never throws for an infeasible problem: the result says what is left
+// undone and why.
+class AssemblyPlanner {
+ public:
+  virtual ~AssemblyPlanner() = default;
+  virtual PlanResult Solve(const AssemblyProblem& problem) = 0;
+  // The event-driven simulation of every arm (plan/event_driven_planner.h). `space` must
+  // outlive the planner.
+  static std::unique_ptr<AssemblyPlanner> Create(const PlanningSpace& space,
+                                                 const AssemblyPlannerOptions& options);
+};
+
+}  // namespace bodyspace::plan

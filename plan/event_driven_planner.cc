@@ -1,0 +1,800 @@
+#include "plan/event_driven_planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "hw/world.h"
+#include "io/error.h"
+#include "learn/space_objects.h"
+
+namespace bodyspace::plan {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string Mm(double metres) {
+  std::ostringstream s;
+  s.precision(3);
+  s << metres * 1e3 << " mm";
+  return s.str();
+}
+
+// A step of a sub-task as the program builder takes it.
+struct Action {
+  io::StepType type = io::StepType::kMove;
+  std::vector<hw::Joints> path;  // kMove: waypoints after where the arm stands
+  Eigen::Vector3d tcp = Eigen::Vector3d::Zero();
+};
+
+// A sub-task as planned, before it is placed in time.
+struct Cycle {
+  std::vector<Action> actions;
+  double duration = 0.0;
+  PredictedMotion predicted;
+  std::vector<Eigen::Vector3d> anticipated_tcp;
+  Eigen::Vector3d grasp_tcp = Eigen::Vector3d::Zero();
+  Eigen::Vector3d release_tcp = Eigen::Vector3d::Zero();
+  // Where the part's grasp point ends up after the release (world, m), as the tool sensor sees
+  // the gripper open.
+  Eigen::Vector3d part_grasp_after = Eigen::Vector3d::Zero();
+};
+
+struct Part {
+  std::string id;
+  const io::ObjectKind* kind = nullptr;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // base centre on the tray
+  bool on_tray = true;
+  bool claimed = false;  // a planned sub-task takes it
+  bool placed = false;   // planned into a hole
+  int version = 0;       // bumped when the part is moved (reach caches)
+  // Available only after this step of this arm (a relocation's release).
+  int after_arm = -1;
+  int after_step = -1;
+  double after_time = 0.0;
+  bool relocated = false;
+  std::string last_failure;  // the simulator's or the planner's last word on it
+};
+
+struct Hole {
+  io::HoleInWorld geometry;
+  std::string accepts;
+  int stand = -1;
+  bool taken = false;  // filled in the scene or claimed by a planned sub-task
+};
+
+struct Stand {
+  std::string id;
+  std::string accepts;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  std::vector<int> holes;
+  int Taken(const std::vector<Hole>& all) const {
+    int n = 0;
+    for (int h : holes) n += all[h].taken ? 1 : 0;
+    return n;
+  }
+};
+
+// A planned sub-task in time, for the collision checks of later ones.
+struct Placed {
+  int arm = -1;
+  double t_start = 0.0;
+  double t_end = 0.0;
+  int last_step = 0;
+  const PredictedMotion* predicted = nullptr;
+};
+
+struct ReachEntry {
+  bool ok = false;
+  std::string why;
+  ReachResult above, at;
+};
+
+class Session {
+ public:
+  Session(const PlanningSpace& space, const AssemblyPlannerOptions& options,
+          const AssemblyProblem& problem)
+      : space_(space),
+        options_(options),
+        problem_(problem),
+        checker_(options.motion),
+        activity_(options.activity),
+        builder_(space.cell(), problem.scene, options.timing) {
+    const int n = space.num_arms();
+    for (int a = 0; a < n; ++a) {
+      const hw::Arm& arm = space.arm(a);
+      reachers_.emplace_back(space.models(a).body, arm.work_lower(), arm.work_upper(), options.pmp);
+      bodies_.emplace_back(space.models(a).body);
+    }
+    shared_.resize(n);
+    for (int a = 0; a < n; ++a) {
+      for (int b = 0; b < n; ++b) {
+        shared_[a].push_back(a == b
+                                 ? learn::SharedWorkspace{}
+                                 : learn::FindSharedWorkspace(space.models(a).map,
+                                                              space.models(b).map, options.shared));
+      }
+    }
+    const io::Catalogue& catalogue = space.cell().catalogue();
+    for (const io::SceneObject& o : problem.scene.objects) {
+      const io::ObjectKind& kind = catalogue.Get(o.kind);
+      if (kind.IsStand()) {
+        Stand s;
+        s.id = o.id;
+        s.accepts = kind.accepts;
+        s.centre = o.position + Eigen::Vector3d(0, 0, kind.height);
+        for (const io::HoleInWorld& h : io::HolesOf(o, kind)) {
+          Hole hole;
+          hole.geometry = h;
+          hole.accepts = kind.accepts;
+          hole.stand = static_cast<int>(stands_.size());
+          hole.taken = h.filled;
+          s.holes.push_back(static_cast<int>(holes_.size()));
+          holes_.push_back(hole);
+        }
+        stands_.push_back(s);
+      } else {
+        Part p;
+        p.id = o.id;
+        p.kind = &kind;
+        p.position = o.position;
+        parts_.push_back(p);
+      }
+    }
+  }
+
+  PlanResult Run() {
+    const auto start = Clock::now();
+    PlanResult result;
+    const int n = space_.num_arms();
+    std::vector<char> idle(n, 0);
+    int sub_tasks = 0;
+    while (sub_tasks < options_.max_sub_tasks) {
+      int a = -1;
+      for (int k = 0; k < n; ++k) {
+        if (idle[k]) continue;
+        if (a < 0 || builder_.Now(Name(k)) < builder_.Now(Name(a))) a = k;
+      }
+      if (a < 0) break;
+      if (!DecideAndCommit(a, &result)) {
+        idle[a] = 1;  // until another arm changes the world
+        continue;
+      }
+      ++sub_tasks;
+      std::fill(idle.begin(), idle.end(), 0);
+    }
+    result.program = builder_.Build();
+    for (const Part& p : parts_) {
+      if (!p.placed) result.unplaced.push_back({p.id, WhyNot(p)});
+    }
+    for (const SubTask& s : result.sub_tasks) {
+      if (s.relocation) {
+        ++result.relocations;
+      } else {
+        ++result.insertions;
+      }
+      if (!s.waited_for.empty()) {
+        ++result.waits;
+        result.wait_time += s.waited;
+      }
+    }
+    result.makespan = result.program.Makespan();
+    result.reaches = reaches_;
+    bool free_hole = false;
+    for (const Hole& h : holes_) free_hole = free_hole || !h.taken;
+    if (result.unplaced.empty()) {
+      result.status = result.insertions > 0 ? PlanStatus::kComplete : PlanStatus::kNothingToDo;
+    } else {
+      result.status =
+          result.insertions > 0 || free_hole ? PlanStatus::kPartial : PlanStatus::kNothingToDo;
+    }
+    std::ostringstream m;
+    m << result.insertions << " insertions, " << result.relocations << " relocations, "
+      << result.unplaced.size() << " parts left";
+    result.message = m.str();
+    result.planning_time = std::chrono::duration<double>(Clock::now() - start).count();
+    return result;
+  }
+
+ private:
+  const std::string& Name(int a) const { return space_.arm(a).name(); }
+
+  Eigen::Vector3d GraspPoint(const Part& p) const {
+    io::SceneObject o;
+    o.position = p.position;
+    return hw::GraspPointOf(o, *p.kind);
+  }
+  Eigen::Vector3d InsertionPoint(const Hole& h, const Part& p) const {
+    return hw::InsertionPointOf(h.geometry, *p.kind);
+  }
+
+  std::optional<ReachResult> Reach(int a, const hw::Joints& from, const Eigen::Vector3d& target,
+                                   std::string* why) {
+    ReachProblem problem;
+    problem.start = from;
+    problem.target = target;
+    ++reaches_;
+    ReachResult r = reachers_[a].Reach(problem, space_.sensor(a));
+    if (!r.IsReached()) {
+      if (why != nullptr) *why = r.message.empty() ? ToString(r.status) : r.message;
+      return std::nullopt;
+    }
+    return r;
+  }
+
+  // Whether the arm's space map represents `p` at all (its peripersonal space).
+  bool InSpace(int a, const Eigen::Vector3d& p, double* distance = nullptr) const {
+    double d = 0.0;
+    space_.models(a).map.Nearest(p, &d);
+    if (distance != nullptr) *distance = d;
+    return d <= options_.map_coverage;
+  }
+
+  // The arm's anticipation of a vertical approach to `point` from home: above it, then down.
+  const ReachEntry& ReachPoint(int a, const Eigen::Vector3d& point) {
+    std::ostringstream key;
+    key << a << ":" << std::lround(point.x() * 1e5) << ":" << std::lround(point.y() * 1e5) << ":"
+        << std::lround(point.z() * 1e5);
+    auto it = reach_cache_.find(key.str());
+    if (it != reach_cache_.end()) return it->second;
+    ReachEntry e;
+    double d = 0.0;
+    if (!InSpace(a, point, &d)) {
+      e.why = "outside its space map (nearest neuron " + Mm(d) + " away)";
+    } else {
+      const Eigen::Vector3d up(0, 0, options_.approach_height);
+      std::string why;
+      auto above = Reach(a, space_.arm(a).home(), point + up, &why);
+      if (!above) {
+        e.why = "PMP does not reach above it: " + why;
+      } else {
+        auto at = Reach(a, above->q, point, &why);
+        if (!at) {
+          e.why = "PMP does not reach it: " + why;
+        } else {
+          e.ok = true;
+          e.above = std::move(*above);
+          e.at = std::move(*at);
+        }
+      }
+    }
+    return reach_cache_.emplace(key.str(), std::move(e)).first->second;
+  }
+
+  Eigen::Vector3d Measured(int a, const ReachResult& r) {
+    if (space_.sensor(a) != nullptr) return space_.sensor(a)->Measure(r.q).tcp;
+    return bodies_[a].Outputs(r.q).head<3>();
+  }
+
+  // Plans home -> part -> target -> home. `target` is where the part's grasp point is to be
+  // at the release. Fails with `why` (and `part_side` telling whether the part was the
+  // problem).
+  std::optional<Cycle> PlanCycle(int a, const Part& part, const Eigen::Vector3d& target,
+                                 int target_hole, std::string* why, bool* part_side) {
+    const ReachEntry& g = ReachPoint(a, GraspPoint(part));
+    *part_side = true;
+    if (!g.ok) {
+      *why = g.why;
+      return std::nullopt;
+    }
+    *part_side = false;
+    const Eigen::Vector3d grasp = GraspPoint(part);
+    // How the part will hang in the fingers: its grasp point relative to the measured TCP.
+    const Eigen::Vector3d offset = grasp - Measured(a, g.at);
+    const Eigen::Vector3d tcp_target = target - offset;
+    const Eigen::Vector3d up(0, 0, options_.approach_height);
+    std::string w;
+    auto above = Reach(a, g.above.q, tcp_target + up, &w);
+    if (!above) {
+      *why = "PMP does not reach above the target: " + w;
+      return std::nullopt;
+    }
+    auto at = Reach(a, above->q, tcp_target, &w);
+    if (!at) {
+      *why = "PMP does not reach the target: " + w;
+      return std::nullopt;
+    }
+    // Turn the jaws so that the fingers clear the neighbours: j6 moves neither the TCP nor
+    // the flange, so the model's anticipation stays what it was.
+    ReachResult to_grasp = g.above, down = g.at;
+    const double grasp_j6 = J6ForJawYaw(a, down.q, BestJawYaw(grasp, &part, -1));
+    BlendJ6(&to_grasp.joint_path, grasp_j6);
+    SetJ6(&down.joint_path, grasp_j6);
+    const double release_j6 = J6ForJawYaw(a, at->q, BestJawYaw(target, &part, target_hole));
+    if (!above->joint_path.empty()) above->joint_path.front()[5] = grasp_j6;
+    BlendJ6(&above->joint_path, release_j6);
+    SetJ6(&at->joint_path, release_j6);
+
+    Cycle c;
+    c.grasp_tcp = grasp;
+    c.release_tcp = tcp_target;
+    c.part_grasp_after = Measured(a, *at) + offset;
+    auto tail = [](const std::vector<hw::Joints>& path) {
+      return std::vector<hw::Joints>(path.begin() + (path.empty() ? 0 : 1), path.end());
+    };
+    auto back = [](const std::vector<hw::Joints>& path) {
+      std::vector<hw::Joints> r(path.rbegin(), path.rend());
+      if (!r.empty()) r.erase(r.begin());
+      return r;
+    };
+    c.actions.push_back({io::StepType::kMove, tail(to_grasp.joint_path), {}});
+    c.actions.push_back({io::StepType::kMove, tail(down.joint_path), {}});
+    c.actions.push_back({io::StepType::kGrasp, {}, grasp});
+    c.actions.push_back({io::StepType::kMove, back(down.joint_path), {}});
+    c.actions.push_back({io::StepType::kMove, tail(above->joint_path), {}});
+    c.actions.push_back({io::StepType::kMove, tail(at->joint_path), {}});
+    c.actions.push_back({io::StepType::kRelease, {}, tcp_target});
+    c.actions.push_back({io::StepType::kMove, back(at->joint_path), {}});
+    c.actions.push_back({io::StepType::kMove, {space_.arm(a).home()}, {}});
+    if (!Time(a, &c, why)) return std::nullopt;
+    return c;
+  }
+
+  // The jaw direction (yaw, rad) at `p` that keeps the fingers farthest from the other
+  // objects as perceived: parts on the tray (but `part`), parts in holes (claimed ones too) and
+  // stands (but the one of `hole`, which the fingers stay above). Fingers: discs of the PG70
+  // finger radius at +-25 mm along the jaw travel (the cell's gripper model).
+  double BestJawYaw(const Eigen::Vector3d& p, const Part* part, int hole) const {
+    constexpr double kFingerOffset = 0.025, kFingerRadius = 0.012;
+    struct Disc {
+      Eigen::Vector2d c;
+      double r;
+    };
+    std::vector<Disc> discs;
+    for (const Part& q : parts_) {
+      if (&q == part || !q.on_tray) continue;
+      discs.push_back({q.position.head<2>(), 0.5 * q.kind->diameter});
+    }
+    for (int h = 0; h < static_cast<int>(holes_.size()); ++h) {
+      if (h == hole || !holes_[h].taken) continue;
+      discs.push_back({holes_[h].geometry.top.head<2>(), 0.5 * holes_[h].geometry.diameter});
+    }
+    const int own_stand = hole >= 0 ? holes_[hole].stand : -1;
+    const io::Catalogue& catalogue = space_.cell().catalogue();
+    double best_yaw = 0.0, best = -std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 12; ++k) {
+      const double yaw = k * M_PI / 12;
+      const Eigen::Vector2d d(std::cos(yaw), std::sin(yaw));
+      double worst = std::numeric_limits<double>::infinity();
+      for (double side : {-1.0, 1.0}) {
+        const Eigen::Vector2d f = p.head<2>() + side * kFingerOffset * d;
+        for (const Disc& disc : discs) worst = std::min(worst, (f - disc.c).norm() - disc.r);
+        for (int s = 0; s < static_cast<int>(stands_.size()); ++s) {
+          if (s == own_stand) continue;
+          const io::SceneObject* o = problem_.scene.Find(stands_[s].id);
+          const io::ObjectKind& kind = catalogue.Get(o->kind);
+          // Distance from the finger to the stand's box on the tray.
+          const Eigen::Vector2d rel = f - o->position.head<2>();
+          const double c = std::cos(o->yaw), sn = std::sin(o->yaw);
+          const Eigen::Vector2d local(c * rel.x() + sn * rel.y(), -sn * rel.x() + c * rel.y());
+          const Eigen::Vector2d out(std::max(0.0, std::abs(local.x()) - 0.5 * kind.length),
+                                    std::max(0.0, std::abs(local.y()) - 0.5 * kind.width));
+          worst = std::min(worst, out.norm());
+        }
+      }
+      worst -= kFingerRadius;
+      if (worst > best + 1e-9) best = worst, best_yaw = yaw;
+    }
+    return best_yaw;
+  }
+
+  // j6 at `q` for the jaws to open along `yaw` (mod pi: the jaws are symmetric), the smallest
+  // turn within the working range, measured with the jaw sensor.
+  double J6ForJawYaw(int a, const hw::Joints& q, double yaw) const {
+    const JawSensor& sensor = space_.jaw_sensor(a);
+    const hw::Arm& arm = space_.arm(a);
+    const double now = sensor.JawYaw(q);
+    hw::Joints probe = q;
+    probe[5] += 0.1;
+    const double sign = std::remainder(sensor.JawYaw(probe) - now, 2 * M_PI) > 0 ? 1.0 : -1.0;
+    const double turn = std::remainder(sign * (yaw - now), M_PI);
+    double best = q[5], best_turn = std::numeric_limits<double>::infinity();
+    for (int k = -4; k <= 4; ++k) {
+      const double j6 = q[5] + turn + k * M_PI;
+      if (j6 < arm.work_lower()[5] || j6 > arm.work_upper()[5]) continue;
+      if (std::abs(j6 - q[5]) < best_turn) best_turn = std::abs(j6 - q[5]), best = j6;
+    }
+    return best;
+  }
+  static void SetJ6(std::vector<hw::Joints>* path, double j6) {
+    for (hw::Joints& q : *path) q[5] = j6;
+  }
+  // j6 turns evenly along the path, from where it starts to `j6` at the end.
+  static void BlendJ6(std::vector<hw::Joints>* path, double j6) {
+    if (path->size() < 2) return;
+    const double from = path->front()[5];
+    for (std::size_t k = 1; k < path->size(); ++k) {
+      (*path)[k][5] = from + (j6 - from) * static_cast<double>(k) / (path->size() - 1);
+    }
+  }
+
+  // Times the cycle exactly as the program builder will and predicts its distal points.
+  bool Time(int a, Cycle* c, std::string* why) {
+    std::vector<double> t;
+    std::vector<hw::Joints> q;
+    hw::Joints here = space_.arm(a).home();
+    double now = 0.0;
+    t.push_back(0.0);
+    q.push_back(here);
+    for (const Action& action : c->actions) {
+      if (action.type != io::StepType::kMove) {
+        now += options_.gripper_time;
+        t.push_back(now);
+        q.push_back(here);
+        continue;
+      }
+      std::vector<hw::Joints> waypoints = {here};
+      waypoints.insert(waypoints.end(), action.path.begin(), action.path.end());
+      const hw::TrajectoryTimingResult timed =
+          hw::TimeJointPath(waypoints, space_.arm(a).model, options_.timing);
+      if (!timed.ok()) {
+        *why = "motion timing: " + timed.message;
+        return false;
+      }
+      for (std::size_t k = 1; k < timed.path.t.size(); ++k) {
+        t.push_back(now + timed.path.t[k]);
+        q.push_back(timed.path.q[k]);
+      }
+      if (timed.path.t.size() >= 2) {
+        now += timed.path.duration();
+        here = timed.path.q.back();
+      }
+    }
+    c->duration = now;
+    c->predicted = checker_.Predict(bodies_[a], t, q);
+    for (std::size_t k = 0; k < q.size(); k += 8) {
+      c->anticipated_tcp.push_back(bodies_[a].Outputs(q[k]).head<3>());
+    }
+    return true;
+  }
+
+  // Holes of the part's kind the arm reaches, in the order of preference; `fallback` gets the
+  // holes of new stands that cannot be completed with the parts left.
+  std::vector<int> Holes(int a, const Part& p, std::vector<int>* fallback) {
+    const std::string& kind = p.kind->name;
+    int remaining = 0;
+    for (const Part& q : parts_) remaining += (q.on_tray && !q.claimed && q.kind->name == kind);
+    int open_in_started = 0;
+    std::vector<int> started, fresh;
+    for (int s = 0; s < static_cast<int>(stands_.size()); ++s) {
+      if (stands_[s].accepts != kind) continue;
+      const int taken = stands_[s].Taken(holes_);
+      const int size = static_cast<int>(stands_[s].holes.size());
+      if (taken == size) continue;
+      if (taken > 0) {
+        open_in_started += size - taken;
+        started.push_back(s);
+      } else {
+        fresh.push_back(s);
+      }
+    }
+    std::sort(started.begin(), started.end(),
+              [&](int x, int y) { return stands_[x].Taken(holes_) > stands_[y].Taken(holes_); });
+    const learn::RewardField& reward = space_.models(a).reward;
+    const learn::SpaceMap& map = space_.models(a).map;
+    std::sort(fresh.begin(), fresh.end(), [&](int x, int y) {
+      if (stands_[x].holes.size() != stands_[y].holes.size()) {
+        return stands_[x].holes.size() < stands_[y].holes.size();
+      }
+      return reward.At(map, stands_[x].centre) > reward.At(map, stands_[y].centre);
+    });
+    std::vector<int> out;
+    auto add = [&](int s, std::vector<int>* to) {
+      for (int h : stands_[s].holes) {
+        if (holes_[h].taken) continue;
+        if (ReachPoint(a, InsertionPoint(holes_[h], p)).ok) to->push_back(h);
+      }
+    };
+    for (int s : started) add(s, &out);
+    for (int s : fresh) {
+      const int size = static_cast<int>(stands_[s].holes.size());
+      add(s, remaining - open_in_started >= size ? &out : fallback);
+    }
+    return out;
+  }
+
+  // Whether some arm other than `except` can bring the part to a free hole itself.
+  bool SomeArmDoesItDirectly(const Part& p, int except) {
+    for (int b = 0; b < space_.num_arms(); ++b) {
+      if (b == except || problem_.Excluded(Name(b), p.id)) continue;
+      if (!ReachPoint(b, GraspPoint(p)).ok) continue;
+      std::vector<int> fallback;
+      if (!Holes(b, p, &fallback).empty() || !fallback.empty()) return true;
+    }
+    return false;
+  }
+
+  io::Scene CurrentScene(const Part* without) const {
+    io::Scene scene;
+    for (const io::SceneObject& o : problem_.scene.objects) {
+      if (space_.cell().catalogue().Get(o.kind).IsStand()) scene.objects.push_back(o);
+    }
+    for (const Part& p : parts_) {
+      if (!p.on_tray || &p == without) continue;
+      io::SceneObject o;
+      o.id = p.id;
+      o.kind = p.kind->name;
+      o.position = p.position;
+      scene.objects.push_back(o);
+    }
+    return scene;
+  }
+
+  struct Choice {
+    int part = -1;
+    int hole = -1;  // -1: relocation
+    int for_arm = -1;
+    double score = 0.0;
+    Cycle cycle;
+  };
+
+  std::optional<Choice> Decide(int a, Decision* decision) {
+    const learn::SpaceMap& map = space_.models(a).map;
+    const learn::RewardField& reward = space_.models(a).reward;
+    std::vector<std::pair<double, int>> ranked;
+    for (int i = 0; i < static_cast<int>(parts_.size()); ++i) {
+      const Part& p = parts_[i];
+      if (!p.on_tray || p.claimed || problem_.Excluded(Name(a), p.id)) continue;
+      if (!InSpace(a, GraspPoint(p))) continue;
+      // The paper's ranking: the map's activity from the part's centroid times the reward.
+      learn::Points3 input(1, 3);
+      input.row(0) = (p.position + Eigen::Vector3d(0, 0, 0.5 * p.kind->height)).transpose();
+      const Eigen::VectorXd x = activity_.PerInput(map, input).col(0);
+      ranked.push_back({x.dot(reward.values()), i});
+    }
+    std::sort(ranked.begin(), ranked.end(), [](const auto& x, const auto& y) {
+      return x.first != y.first ? x.first > y.first : x.second < y.second;
+    });
+    for (const auto& [score, i] : ranked) decision->ranking.push_back({parts_[i].id, score});
+    for (const auto& [score, i] : ranked) {
+      Part& p = parts_[i];
+      if (!ReachPoint(a, GraspPoint(p)).ok) continue;
+      std::vector<int> fallback;
+      std::vector<int> holes = Holes(a, p, &fallback);
+      const bool relocate_first = holes.empty() && options_.relocation;
+      auto try_holes = [&](const std::vector<int>& list) -> std::optional<Choice> {
+        int tries = 0;
+        for (int h : list) {
+          if (++tries > 3) break;
+          std::string why;
+          bool part_side = false;
+          auto c = PlanCycle(a, p, InsertionPoint(holes_[h], p), h, &why, &part_side);
+          if (c) return Choice{i, h, -1, score, std::move(*c)};
+          p.last_failure = why;
+          if (part_side) break;
+        }
+        return std::nullopt;
+      };
+      if (auto c = try_holes(holes)) return c;
+      if (relocate_first && !SomeArmDoesItDirectly(p, a)) {
+        if (auto c = Relocation(a, i, score)) return c;
+      }
+      if (auto c = try_holes(fallback)) return c;
+    }
+    return std::nullopt;
+  }
+
+  std::optional<Choice> Relocation(int a, int i, double score) {
+    Part& p = parts_[i];
+    const std::vector<learn::ObjectFootprint> footprints =
+        learn::FootprintsOf(CurrentScene(&p), space_.cell().catalogue());
+    for (int b = 0; b < space_.num_arms(); ++b) {
+      if (b == a || problem_.Excluded(Name(b), p.id)) continue;
+      std::vector<int> fallback;
+      if (Holes(b, p, &fallback).empty() && fallback.empty()) continue;
+      // The empty area of the shared workspace; a place the other arm's body model does not
+      // reach after all is struck off and the next emptiest one tried.
+      std::vector<int> candidates = shared_[a][b].neurons;
+      std::optional<Cycle> c;
+      for (int attempt = 0; attempt < 8 && !c && !candidates.empty(); ++attempt) {
+        const learn::EmptyArea area = learn::FindEmptyArea(space_.models(a).map, candidates,
+                                                           footprints, options_.empty_area);
+        if (!area.found()) {
+          p.last_failure = "no empty area shared with " + Name(b) + ": " + area.message;
+          break;
+        }
+        candidates.erase(std::find(candidates.begin(), candidates.end(), area.neuron));
+        io::SceneObject spot;
+        spot.position = Eigen::Vector3d(area.position.x(), area.position.y(), 0.0);
+        const Eigen::Vector3d put = hw::GraspPointOf(spot, *p.kind);
+        const io::TrayDescription& tray = space_.cell().tray();
+        const double edge = 0.5 * p.kind->diameter + 0.01;
+        if ((spot.position.head<2>().array() < tray.min_xy.array() + edge).any() ||
+            (spot.position.head<2>().array() > tray.max_xy.array() - edge).any()) {
+          continue;
+        }
+        if (!ReachPoint(b, put).ok) {
+          p.last_failure = Name(b) + " would not reach the empty area: " + ReachPoint(b, put).why;
+          continue;
+        }
+        std::string why;
+        bool part_side = false;
+        c = PlanCycle(a, p, put, -1, &why, &part_side);
+        if (!c) p.last_failure = "relocation: " + why;
+      }
+      if (!c) continue;
+      return Choice{i, -1, b, score, std::move(*c)};
+    }
+    return std::nullopt;
+  }
+
+  bool DecideAndCommit(int a, PlanResult* result) {
+    Decision decision;
+    decision.arm = a;
+    decision.time = builder_.Now(Name(a));
+    std::optional<Choice> choice = Decide(a, &decision);
+    if (!choice) return false;
+    Part& part = parts_[choice->part];
+    const Cycle& cycle = choice->cycle;
+
+    // When the arm may start: the part must be there, and no anticipated collision.
+    double t = builder_.Now(Name(a));
+    int wait_arm = -1, wait_step = -1;
+    std::string wait_reason;
+    if (part.after_arm >= 0 && part.after_time > t) {
+      t = part.after_time;
+      wait_arm = part.after_arm;
+      wait_step = part.after_step;
+      wait_reason = "part";
+    }
+    cycles_.push_back(std::make_unique<Cycle>(cycle));
+    const PredictedMotion* mine = &cycles_.back()->predicted;
+    for (bool moved = true; moved;) {
+      moved = false;
+      for (const Placed& other : placed_) {
+        if (other.arm == a) continue;
+        if (other.t_end <= t + 1e-9 || other.t_start >= t + cycle.duration - 1e-9) continue;
+        bool conflict = options_.serialise_all;
+        if (!conflict) {
+          double when = 0.0;
+          Eigen::Vector3d pa, pb;
+          const double d =
+              checker_.Clearance(*mine, t, *other.predicted, other.t_start, &when, &pa, &pb);
+          conflict = d < checker_.options().threshold;
+          if (conflict) decision.conflicts.push_back(0.5 * (pa + pb));
+        }
+        if (conflict) {
+          t = other.t_end;
+          wait_arm = other.arm;
+          wait_step = other.last_step;
+          wait_reason = options_.serialise_all ? "serial" : "collision";
+          moved = true;
+        }
+      }
+    }
+
+    SubTask s;
+    s.arm = a;
+    s.arm_name = Name(a);
+    s.part = part.id;
+    s.decided_at = decision.time;
+    s.score = choice->score;
+    s.grasp_tcp = cycle.grasp_tcp;
+    s.release_tcp = cycle.release_tcp;
+    s.anticipated_tcp = cycle.anticipated_tcp;
+    s.first_step = static_cast<int>(builder_.ArmSteps(Name(a)).steps.size());
+    if (wait_arm >= 0 && t > builder_.Now(Name(a)) + 1e-12) {
+      s.waited = t - builder_.Now(Name(a));
+      builder_.WaitFor(Name(a), Name(wait_arm), wait_step);
+      s.waited_for = Name(wait_arm) + "#" + std::to_string(wait_step);
+      s.wait_reason = wait_reason;
+    }
+    s.t_start = builder_.Now(Name(a));
+    for (const Action& action : cycle.actions) {
+      switch (action.type) {
+        case io::StepType::kMove:
+          builder_.MoveAlong(Name(a), action.path);
+          break;
+        case io::StepType::kGrasp:
+          builder_.Grasp(Name(a), part.id, action.tcp, options_.gripper_time);
+          break;
+        case io::StepType::kRelease: {
+          std::optional<std::string> hole;
+          if (choice->hole >= 0) hole = holes_[choice->hole].geometry.name;
+          builder_.Release(Name(a), part.id, hole, action.tcp, options_.gripper_time);
+          if (choice->hole < 0) {
+            // The part is available from the end of this release.
+            part.after_arm = a;
+            part.after_step = static_cast<int>(builder_.ArmSteps(Name(a)).steps.size()) - 1;
+            part.after_time = builder_.Now(Name(a));
+          }
+          break;
+        }
+        case io::StepType::kWait:
+          break;
+      }
+    }
+    s.t_end = builder_.Now(Name(a));
+    s.last_step = static_cast<int>(builder_.ArmSteps(Name(a)).steps.size()) - 1;
+    placed_.push_back({a, s.t_start, s.t_end, s.last_step, mine});
+
+    if (choice->hole >= 0) {
+      holes_[choice->hole].taken = true;
+      s.hole = holes_[choice->hole].geometry.name;
+      part.on_tray = false;
+      part.placed = true;
+      part.claimed = true;
+    } else {
+      s.relocation = true;
+      s.for_arm = Name(choice->for_arm);
+      part.relocated = true;
+      part.position = cycle.part_grasp_after -
+                      Eigen::Vector3d(0, 0, part.kind->height - part.kind->grasp_below_top);
+      ++part.version;
+    }
+    decision.sub_task = static_cast<int>(result->sub_tasks.size());
+    result->sub_tasks.push_back(std::move(s));
+    result->decisions.push_back(std::move(decision));
+    return true;
+  }
+
+  std::string WhyNot(const Part& p) {
+    bool hole_of_kind = false;
+    for (const Hole& h : holes_)
+      hole_of_kind = hole_of_kind || (!h.taken && h.accepts == p.kind->name);
+    if (!hole_of_kind) return "no free hole of a stand for " + p.kind->name;
+    std::ostringstream s;
+    for (int a = 0; a < space_.num_arms(); ++a) {
+      s << (a ? "; " : "") << Name(a) << ": ";
+      if (problem_.Excluded(Name(a), p.id)) {
+        s << "rejected by the cell simulator";
+        for (const auto& [key, why] : problem_.exclusion_reasons) {
+          if (key == AssemblyProblem::Key(Name(a), p.id)) s << " (" << why << ")";
+        }
+        continue;
+      }
+      const ReachEntry& e = ReachPoint(a, GraspPoint(p));
+      if (!e.ok) {
+        s << "cannot reach the part: " << e.why;
+        continue;
+      }
+      std::vector<int> fallback;
+      if (Holes(a, p, &fallback).empty() && fallback.empty()) {
+        s << "reaches the part but no free hole of its kind";
+      } else {
+        s << "reaches the part and a hole, but the motion failed";
+      }
+      if (!p.last_failure.empty()) s << " (" << p.last_failure << ")";
+    }
+    return s.str();
+  }
+
+  const PlanningSpace& space_;
+  const AssemblyPlannerOptions& options_;
+  const AssemblyProblem& problem_;
+  MotionChecker checker_;
+  learn::ActivityField activity_;
+  hw::ProgramBuilder builder_;
+  std::vector<PmpReacher> reachers_;
+  std::vector<BodyEvaluator> bodies_;
+  std::vector<std::vector<learn::SharedWorkspace>> shared_;
+  std::vector<Part> parts_;
+  std::vector<Hole> holes_;
+  std::vector<Stand> stands_;
+  std::map<std::string, ReachEntry> reach_cache_;
+  std::vector<std::unique_ptr<Cycle>> cycles_;
+  std::vector<Placed> placed_;
+  int reaches_ = 0;
+};
+
+}  // namespace
+
+EventDrivenPlanner::EventDrivenPlanner(const PlanningSpace& space,
+                                       const AssemblyPlannerOptions& options)
+    : space_(space), options_(options) {}
+
+PlanResult EventDrivenPlanner::Solve(const AssemblyProblem& problem) {
+  PlanResult result;
+  std::string error;
+  if (!options_.IsValid(&error)) {
+    result.status = PlanStatus::kInvalidOptions;
+    result.message = error;
+    return result;
+  }
+  Session session(space_, options_, problem);
+  return session.Run();
+}
+
+}  // namespace bodyspace::plan

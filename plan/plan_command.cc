@@ -1,0 +1,57 @@
+#include <iostream>
+
+#include "io/stage.h"
+#include "plan/plan_stage.h"
+
+// Exit status: 0 a verified program was written (some parts may be reported undoable);
+// 3 no program passed the cell simulator (nothing written; the parts and reasons on stderr);
+// 1 unreadable input or a failed write; 2 bad flags.
+int main(int argc, char** argv) {
+  using namespace bodyspace;
+  plan::PlanStageOptions o;
+  bool no_figures = false, no_robot_programs = false, verbose = false, serial = false;
+  return io::StageMain(
+      argc, argv, "plan",
+      "plan every arm's pick-and-insert sub-tasks on the learnt models, verify, write programs",
+      [&](CLI::App& app) -> std::function<int()> {
+        app.add_option("--cell", o.cell_path, "cell file (default: the built-in reference cell)");
+        app.add_option("--models", o.models_dir, "MODELS_DIR with <arm>/body and <arm>/space")
+            ->required();
+        app.add_option("--scene", o.scene_path, "scene file (bodyspace.scene/1), e.g. detected")
+            ->required();
+        app.add_option("--out", o.out_dir, "plan directory to create")->required();
+        app.add_flag("--overwrite", o.overwrite, "replace an existing plan directory");
+        app.add_option("--threshold", o.planning.planner.motion.threshold,
+                       "anticipated-collision distance between the arms' distal points (m)")
+            ->capture_default_str();
+        app.add_option("--speed", o.planning.planner.timing.speed_override,
+                       "fraction of the rated joint speeds to plan with, (0, 1]")
+            ->capture_default_str();
+        app.add_flag("--serial", serial, "one arm at a time from the start");
+        app.add_flag("--no-figures", no_figures, "do not write the PNG figures");
+        app.add_flag("--no-robot-programs", no_robot_programs, "do not write VAL3 and ROS files");
+        app.add_flag("-v,--verbose", verbose, "print the full report");
+        return [&]() {
+          o.figures = !no_figures;
+          o.robot_programs = !no_robot_programs;
+          o.planning.planner.serialise_all = serial;
+          const plan::VerifiedPlan v = plan::RunPlanStage(o);
+          std::cout << (verbose ? v.plan.FullReport() : v.BriefReport() + "\n");
+          for (const auto& u : v.plan.unplaced) {
+            std::cout << "  not done: " << u.part << ": " << u.reason << "\n";
+          }
+          if (!v.verified) {
+            std::cerr << "bodyspace plan: no program passed the cell simulator: "
+                      << v.verification.message << "\n";
+            for (const auto& u : v.plan.unplaced)
+              std::cerr << "  " << u.part << ": " << u.reason << "\n";
+            for (const auto& t : v.plan.sub_tasks) {
+              std::cerr << "  planned but rejected: " << t.arm_name << " " << t.part << "\n";
+            }
+            return 3;
+          }
+          std::cout << "wrote " << o.out_dir << "\n";
+          return 0;
+        };
+      });
+}

@@ -1,0 +1,134 @@
+#include "plan/plan_stage.h"
+
+#include "hw/sim_figures.h"
+#include "io/atomic_file.h"
+#include "io/error.h"
+#include "io/manifest.h"
+#include "io/program.h"
+#include "io/ros_trajectory_writer.h"
+#include "io/scene.h"
+#include "io/val3_writer.h"
+#include "plan/plan_figures.h"
+
+namespace bodyspace::plan {
+
+bool PlanStageOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error != nullptr) *error = what;
+    return false;
+  };
+  if (models_dir.empty()) return fail("models_dir: a models directory is required");
+  if (scene_path.empty()) return fail("scene_path: a scene file is required");
+  if (out_dir.empty()) return fail("out_dir: an output directory is required");
+  return planning.IsValid(error);
+}
+
+nlohmann::json PlanReportJson(const VerifiedPlan& v) {
+  const PlanResult& p = v.plan;
+  nlohmann::json j;
+  j["format"] = "bodyspace.plan-report/1";
+  j["status"] = ToString(p.status);
+  j["verified"] = v.verified;
+  j["message"] = p.message;
+  j["insertions"] = p.insertions;
+  j["relocations"] = p.relocations;
+  j["waits"] = p.waits;
+  j["wait_time_s"] = p.wait_time;
+  j["expected_makespan_s"] = p.makespan;
+  j["planning_time_s"] = p.planning_time;
+  j["total_time_s"] = v.total_time;
+  j["pmp_reaches"] = p.reaches;
+  j["assemblies_completed"] = v.verification.report.assemblies_completed;
+  nlohmann::json tasks = nlohmann::json::array();
+  for (const SubTask& t : p.sub_tasks) {
+    nlohmann::json s = {{"arm", t.arm_name},
+                        {"part", t.part},
+                        {"hole", t.hole ? nlohmann::json(*t.hole) : nlohmann::json(nullptr)},
+                        {"relocation", t.relocation},
+                        {"t_start", t.t_start},
+                        {"t_end", t.t_end},
+                        {"decided_at", t.decided_at},
+                        {"score", t.score},
+                        {"steps", {t.first_step, t.last_step}},
+                        {"grasp_tcp", {t.grasp_tcp.x(), t.grasp_tcp.y(), t.grasp_tcp.z()}},
+                        {"release_tcp", {t.release_tcp.x(), t.release_tcp.y(), t.release_tcp.z()}}};
+    if (t.relocation) s["for_arm"] = t.for_arm;
+    if (!t.waited_for.empty()) {
+      s["wait"] = {{"for", t.waited_for}, {"seconds", t.waited}, {"reason", t.wait_reason}};
+    }
+    tasks.push_back(s);
+  }
+  j["sub_tasks"] = tasks;
+  nlohmann::json unplaced = nlohmann::json::array();
+  for (const UnplacedPart& u : p.unplaced)
+    unplaced.push_back({{"part", u.part}, {"reason", u.reason}});
+  j["unreachable_parts"] = unplaced;
+  nlohmann::json attempts = nlohmann::json::array();
+  for (const VerificationAttempt& a : v.attempts) {
+    attempts.push_back(
+        {{"serialised", a.serialised}, {"verdict", a.verdict}, {"excluded", a.excluded}});
+  }
+  j["verification_attempts"] = attempts;
+  j["simulator"] = {{"verdict", io::SimVerdictName(v.verification.report.verdict)},
+                    {"message", v.verification.message},
+                    {"makespan_s", v.verification.report.makespan},
+                    {"parts_inserted", v.verification.report.parts_inserted}};
+  if (v.verification.report.min_arm_clearance.measured) {
+    j["simulator"]["min_arm_clearance_m"] = v.verification.report.min_arm_clearance.distance;
+  }
+  return j;
+}
+
+VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw Error("invalid options: " + error);
+  const std::string cell_path =
+      options.cell_path.empty() ? io::ReferenceCellPath() : options.cell_path;
+  const hw::Cell cell = hw::Cell::Load(cell_path);
+  const io::Scene scene = io::ReadScene(options.scene_path, cell.catalogue());
+  const std::vector<ArmModels> models = LoadArmModels(cell, options.models_dir);
+  const PlanningSpace space(cell, models);
+  // Claim the destination before the work, so an existing artifact fails fast.
+  io::ArtifactWriter writer(options.out_dir, "plan", options.overwrite);
+  VerifiedPlan v = PlanAndVerify(space, scene, options.planning);
+  if (!v.verified) return v;  // the writer removes its staging directory
+
+  io::WriteProgram(writer.PathFor("program.json").string(), v.plan.program);
+  io::WriteFileAtomic(writer.PathFor("report.json"), PlanReportJson(v).dump(2) + "\n");
+  if (options.robot_programs) {
+    io::WriteVal3Applications(writer.PathFor("val3"), v.plan.program);
+    io::WriteRosTrajectories(writer.PathFor("ros"), v.plan.program);
+  }
+  if (options.figures) {
+    std::filesystem::create_directories(writer.PathFor("figures"));
+    for (int d = 0; d < static_cast<int>(v.plan.decisions.size()); ++d) {
+      DecisionTopView(cell, models, scene, v.plan, d)
+          .SavePng(writer.PathFor("figures/decision_" + std::to_string(d + 1) + ".png").string());
+    }
+    // The Gantt chart of the verified execution (same times as planned).
+    hw::SimOptions so = options.planning.sim;
+    so.record_traces = true;
+    const hw::SimulationSummary traced = hw::Simulate(cell, scene, v.plan.program, so);
+    hw::SimGantt(traced).SavePng(writer.PathFor("figures/gantt.png").string());
+    hw::SimTopView(cell, scene, traced).SavePng(writer.PathFor("figures/top_view.png").string());
+  }
+  writer.AddInput("cell", cell_path);
+  writer.AddInput("scene", options.scene_path);
+  for (const hw::Arm& arm : cell.arms()) {
+    const std::filesystem::path dir = std::filesystem::path(options.models_dir) / arm.name();
+    writer.AddInput(arm.name() + "/body", dir / "body");
+    writer.AddInput(arm.name() + "/space", dir / "space");
+  }
+  io::Manifest& m = writer.manifest();
+  m.producer.options = {{"threshold_m", options.planning.planner.motion.threshold},
+                        {"speed_override", options.planning.planner.timing.speed_override},
+                        {"approach_height_m", options.planning.planner.approach_height}};
+  m.metrics = {{"status", ToString(v.plan.status)},      {"insertions", v.plan.insertions},
+               {"relocations", v.plan.relocations},      {"waits", v.plan.waits},
+               {"makespan_s", v.plan.makespan},          {"unplaced", v.plan.unplaced.size()},
+               {"planning_time_s", v.plan.planning_time}};
+  writer.Commit();
+  return v;
+}
+
+}  // namespace bodyspace::plan

@@ -1,0 +1,34 @@
+#pragma once
+
+#include <string>
+
+#include "plan/verified_planning.h"
+
+namespace bodyspace::plan {
+
+// `bodyspace plan`: plans on a scene (normally the detected one) with every arm's learnt models
+// from MODELS_DIR/<arm>/{body,space}, verifies the program with the cell simulator and writes a
+// "plan" artifact: program.json (bodyspace.program/1), report.json, val3/<App>/ per arm,
+// ros/<arm>/step_<k>.yaml and ros/combined.yaml, figures/decision_<k>.png (the paper's Fig. 6
+// panels) and figures/gantt.png. Nothing is written when no program passes the simulator.
+struct PlanStageOptions {
+  std::string cell_path;   // empty: the built-in reference cell
+  std::string models_dir;  // <arm>/body and <arm>/space for every arm of the cell
+  std::string scene_path;  // bodyspace.scene/1
+  std::string out_dir;     // artifact directory to create
+  bool overwrite = false;
+  bool figures = true;
+  bool robot_programs = true;  // VAL3 and ROS files
+  VerifiedPlanningOptions planning;
+
+  bool IsValid(std::string* error) const;
+};
+
+// Throws Error for unreadable inputs or a failed write. A plan that cannot be verified is not
+// an exception: the result's status is kFailed and nothing is written.
+VerifiedPlan RunPlanStage(const PlanStageOptions& options);
+
+// report.json of the artifact.
+nlohmann::json PlanReportJson(const VerifiedPlan& plan);
+
+}  // namespace bodyspace::plan

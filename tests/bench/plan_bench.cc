@@ -1,0 +1,167 @@
+// Planner benchmark (issue 7 floors) over random layouts of every kind, with seeds the tests
+// do not use (tests: 101-106, 201-203; here 10000 + i):
+//  - share of written programs that pass the cell simulator (floor 100 %);
+//  - layouts whose inserted parts equal the reachable maximum (floor >= 99 %); the maximum is
+//    judged with the TRUE kinematics: per fuse kind, min(fuses some arm reaches, free holes of
+//    that kind some arm reaches), counting a fuse that only one arm reaches and a hole only
+//    another reaches as placeable (relocation through the shared workspace);
+//  - planning time (floor 1 s, aim 0.2 s for six fuses and two stands, one core), makespan,
+//    waits and relocations per kind.
+//   bodyspace-bench-plan --models MODELS_DIR [--layouts 200] [--out plan_bench.json]
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "datasets/scene_generator.h"
+#include "hw/reachability.h"
+#include "hw/world.h"
+#include "io/atomic_file.h"
+#include "plan/verified_planning.h"
+
+using namespace bodyspace;
+
+namespace {
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::clamp(p, 0.0, 1.0) * (v.size() - 1))];
+}
+
+int ReachableMaximum(const hw::Cell& cell, const io::Scene& scene) {
+  const io::Catalogue& cat = cell.catalogue();
+  std::map<std::string, int> fuses, holes;
+  for (const io::SceneObject& o : scene.objects) {
+    const io::ObjectKind& k = cat.Get(o.kind);
+    if (k.IsStand()) {
+      const io::ObjectKind& part = cat.Get(k.accepts);
+      for (const io::HoleInWorld& h : io::HolesOf(o, k)) {
+        if (h.filled) continue;
+        for (const hw::Arm& arm : cell.arms()) {
+          if (hw::SolveTopDownIk(arm, hw::InsertionPointOf(h, part)).success) {
+            ++holes[k.accepts];
+            break;
+          }
+        }
+      }
+    } else if (!datasets::ReachOf(cell, o).arms.empty()) {
+      ++fuses[o.kind];
+    }
+  }
+  int total = 0;
+  for (const auto& [kind, n] : fuses) total += std::min(n, holes[kind]);
+  return total;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string models, out = "plan_bench.json", cell_path = io::ReferenceCellPath();
+  int layouts = 200;
+  CLI::App app("planner benchmark");
+  app.add_option("--models", models, "models directory (<arm>/body, <arm>/space)")->required();
+  app.add_option("--cell", cell_path, "cell file");
+  app.add_option("--layouts", layouts, "random layouts (kinds round robin)");
+  app.add_option("--out", out, "JSON result file");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const hw::Cell cell = hw::Cell::Load(cell_path);
+    const auto arm_models = plan::LoadArmModels(cell, models);
+    const plan::PlanningSpace space(cell, arm_models);
+    const std::vector<datasets::LayoutKind> kinds = {
+        datasets::LayoutKind::kStructured, datasets::LayoutKind::kScattered,
+        datasets::LayoutKind::kRedundant, datasets::LayoutKind::kCooperation,
+        datasets::LayoutKind::kTwoTypes};
+    struct Stats {
+      int layouts = 0, written = 0, passed = 0, at_max = 0, relocations = 0, waits = 0;
+      std::vector<double> plan_s, total_s, makespan, wait_s;
+    };
+    std::map<std::string, Stats> per_kind;
+    Stats all;
+    nlohmann::json rows = nlohmann::json::array();
+    for (int i = 0; i < layouts; ++i) {
+      datasets::SceneOptions so;
+      so.kind = kinds[i % kinds.size()];
+      so.seed = 10000 + i;
+      io::Scene scene;
+      if (!datasets::GenerateScene(cell, so, &scene).success) continue;
+      const int maximum = ReachableMaximum(cell, scene);
+      const plan::VerifiedPlan v = plan::PlanAndVerify(space, scene);
+      // An independent check of what would be written.
+      const bool passes = v.verified && hw::Simulate(cell, scene, v.plan.program).ok();
+      const int inserted = v.verified ? v.verification.report.parts_inserted : 0;
+      for (Stats* s : {&per_kind[datasets::ToString(so.kind)], &all}) {
+        ++s->layouts;
+        s->written += v.verified;
+        s->passed += passes;
+        s->at_max += inserted >= maximum;
+        s->relocations += v.plan.relocations;
+        s->waits += v.plan.waits;
+        s->plan_s.push_back(v.plan.planning_time);
+        s->total_s.push_back(v.total_time);
+        if (v.verified) s->makespan.push_back(v.plan.makespan);
+        s->wait_s.push_back(v.plan.wait_time);
+      }
+      rows.push_back({{"kind", datasets::ToString(so.kind)},
+                      {"seed", so.seed},
+                      {"verified", v.verified},
+                      {"inserted", inserted},
+                      {"maximum", maximum},
+                      {"attempts", v.attempts.size()},
+                      {"planning_s", v.plan.planning_time},
+                      {"total_s", v.total_time},
+                      {"makespan_s", v.plan.makespan},
+                      {"waits", v.plan.waits},
+                      {"relocations", v.plan.relocations}});
+      std::fprintf(stderr, "\r%d/%d", i + 1, layouts);
+    }
+    std::fprintf(stderr, "\n");
+    auto summary = [](const Stats& s) {
+      auto mean = [](const std::vector<double>& v) {
+        double t = 0;
+        for (double x : v) t += x;
+        return v.empty() ? NAN : t / v.size();
+      };
+      return nlohmann::json{
+          {"layouts", s.layouts},
+          {"programs_written", s.written},
+          {"written_passing_sim_pct", s.written ? 100.0 * s.passed / s.written : NAN},
+          {"at_reachable_max_pct", s.layouts ? 100.0 * s.at_max / s.layouts : NAN},
+          {"planning_s",
+           {{"median", Percentile(s.plan_s, 0.5)},
+            {"p99", Percentile(s.plan_s, 0.99)},
+            {"max", Percentile(s.plan_s, 1.0)}}},
+          {"plan_and_verify_s",
+           {{"median", Percentile(s.total_s, 0.5)}, {"max", Percentile(s.total_s, 1.0)}}},
+          {"makespan_s_mean", mean(s.makespan)},
+          {"waits_mean", s.layouts ? double(s.waits) / s.layouts : NAN},
+          {"wait_s_mean", mean(s.wait_s)},
+          {"relocations_mean", s.layouts ? double(s.relocations) / s.layouts : NAN}};
+    };
+    nlohmann::json result = {
+        {"all", summary(all)}, {"per_kind", nlohmann::json::object()}, {"layouts", rows}};
+    std::printf("%-12s %7s %8s %9s %9s %9s %9s %7s %7s\n", "kind", "layouts", "pass%", "at-max%",
+                "plan med", "plan max", "makespan", "waits", "reloc");
+    auto print = [](const std::string& name, const nlohmann::json& s) {
+      std::printf("%-12s %7d %8.1f %9.1f %8.3fs %8.3fs %8.1fs %7.2f %7.2f\n", name.c_str(),
+                  s["layouts"].get<int>(), s["written_passing_sim_pct"].get<double>(),
+                  s["at_reachable_max_pct"].get<double>(), s["planning_s"]["median"].get<double>(),
+                  s["planning_s"]["max"].get<double>(), s["makespan_s_mean"].get<double>(),
+                  s["waits_mean"].get<double>(), s["relocations_mean"].get<double>());
+    };
+    for (const auto& [kind, s] : per_kind) {
+      result["per_kind"][kind] = summary(s);
+      print(kind, result["per_kind"][kind]);
+    }
+    print("all", result["all"]);
+    io::WriteFileAtomic(out, result.dump(2) + "\n");
+    std::cout << "wrote " << out << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "bodyspace-bench-plan: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

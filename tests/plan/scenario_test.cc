@@ -1,0 +1,157 @@
+// The scenario suite of issue 7: layouts from `bodyspace scene`, planned on the learnt models
+// and checked by the cell simulator.
+#include <gtest/gtest.h>
+
+#include "datasets/scene_generator.h"
+#include "hw/sim.h"
+#include "plan/verified_planning.h"
+#include "tests/plan/plan_fixture.h"
+
+namespace bodyspace::plan {
+namespace {
+
+using testing::Reference;
+
+io::Scene Layout(const hw::Cell& cell, datasets::LayoutKind kind, unsigned seed) {
+  datasets::SceneOptions o;
+  o.kind = kind;
+  o.seed = seed;
+  io::Scene scene;
+  const auto s = datasets::GenerateScene(cell, o, &scene);
+  EXPECT_TRUE(s.success) << s.message;
+  return scene;
+}
+
+VerifiedPlan PlanChecked(const PlanningSpace& space, const io::Scene& scene) {
+  const VerifiedPlan v = PlanAndVerify(space, scene);
+  std::cerr << v.BriefReport() << "\n" << v.plan.FullReport();
+  for (const auto& a : v.attempts)
+    std::cerr << "  attempt: " << a.verdict << " " << a.excluded << "\n";
+  if (v.verified) {
+    // The simulator's verdict on what is handed out, judged again independently.
+    const hw::SimulationSummary sim = hw::Simulate(space.cell(), scene, v.plan.program);
+    EXPECT_TRUE(sim.ok()) << sim.BriefReport();
+  }
+  return v;
+}
+
+int CollisionWaits(const PlanResult& plan) {
+  int n = 0;
+  for (const SubTask& t : plan.sub_tasks)
+    n += t.wait_reason == "collision" || t.wait_reason == "serial";
+  return n;
+}
+
+// Fig. 1b: each arm its own stand and fuses; they work at the same time.
+TEST(Scenario, StructuredArmsWorkInParallel) {
+  const auto& f = Reference();
+  const io::Scene scene = Layout(f.cell, datasets::LayoutKind::kStructured, 101);
+  const VerifiedPlan v = PlanChecked(f.space, scene);
+  ASSERT_TRUE(v.verified) << v.BriefReport();
+  EXPECT_EQ(v.plan.status, PlanStatus::kComplete);
+  EXPECT_EQ(v.verification.report.parts_inserted, 6);
+  EXPECT_EQ(v.verification.report.assemblies_completed, 2);
+  EXPECT_EQ(CollisionWaits(v.plan), 0);
+  EXPECT_FALSE(v.attempts.front().serialised);
+  EXPECT_EQ(v.attempts.size(), 1u);
+  // Both arms busy at once: the makespan is well below the sum of the sub-tasks.
+  double busy = 0;
+  for (const SubTask& t : v.plan.sub_tasks) busy += t.t_end - t.t_start;
+  EXPECT_LT(v.plan.makespan, 0.75 * busy);
+}
+
+// Fig. 1c / 6: fuses anywhere; anticipated collisions serialise the arms.
+TEST(Scenario, ScatteredSixInsertionsCollisionFree) {
+  const auto& f = Reference();
+  const io::Scene scene = Layout(f.cell, datasets::LayoutKind::kScattered, 102);
+  const VerifiedPlan v = PlanChecked(f.space, scene);
+  ASSERT_TRUE(v.verified) << v.BriefReport();
+  EXPECT_EQ(v.verification.report.parts_inserted, 6);
+  EXPECT_GE(v.verification.report.min_arm_clearance.distance, 0.010);
+}
+
+// Fig. 1d: three stands, six fuses: two stands completed, the third untouched.
+TEST(Scenario, RedundantCompletesTwoStands) {
+  const auto& f = Reference();
+  const io::Scene scene = Layout(f.cell, datasets::LayoutKind::kRedundant, 103);
+  const VerifiedPlan v = PlanChecked(f.space, scene);
+  ASSERT_TRUE(v.verified) << v.BriefReport();
+  EXPECT_EQ(v.verification.report.parts_inserted, 6);
+  EXPECT_EQ(v.verification.report.assemblies_completed, 2);
+  int untouched = 0;
+  for (const auto& s : v.verification.report.stands) untouched += s.filled_after == s.filled_before;
+  EXPECT_EQ(untouched, 1);
+}
+
+// Fig. 1e / 7: the fuses only one arm reaches, the stand only the other: relocation to the
+// empty area of the shared workspace, then the other arm inserts.
+TEST(Scenario, CooperationThroughRelocation) {
+  const auto& f = Reference();
+  const io::Scene scene = Layout(f.cell, datasets::LayoutKind::kCooperation, 104);
+  const VerifiedPlan v = PlanChecked(f.space, scene);
+  ASSERT_TRUE(v.verified) << v.BriefReport();
+  EXPECT_EQ(v.verification.report.parts_inserted, 3);
+  EXPECT_EQ(v.plan.relocations, 3);
+  for (const SubTask& t : v.plan.sub_tasks) {
+    if (t.relocation) {
+      EXPECT_EQ(t.arm_name, "tx90l");
+      EXPECT_EQ(t.for_arm, "rx130b");
+    } else {
+      EXPECT_EQ(t.arm_name, "rx130b");
+    }
+  }
+}
+
+// Fig. 8: both kinds of fuses; each goes into a stand of its kind (the simulator refuses
+// anything else).
+TEST(Scenario, TwoTypesEachFuseInItsKind) {
+  const auto& f = Reference();
+  const io::Scene scene = Layout(f.cell, datasets::LayoutKind::kTwoTypes, 105);
+  int fuses = 0;
+  for (const auto& o : scene.objects) fuses += !f.cell.catalogue().Get(o.kind).IsStand();
+  const VerifiedPlan v = PlanChecked(f.space, scene);
+  ASSERT_TRUE(v.verified) << v.BriefReport();
+  EXPECT_EQ(v.verification.report.parts_inserted, fuses);
+  for (const SubTask& t : v.plan.sub_tasks) {
+    ASSERT_TRUE(t.hole.has_value());
+    const std::string stand = t.hole->substr(0, t.hole->find('/'));
+    EXPECT_EQ(f.cell.catalogue().Get(scene.Find(stand)->kind).accepts, scene.Find(t.part)->kind);
+  }
+}
+
+// A fuse no arm reaches is reported with the reason; the rest is done.
+TEST(Scenario, ImpossibleFuseReportedRestDone) {
+  const auto& f = Reference();
+  io::Scene scene = Layout(f.cell, datasets::LayoutKind::kRedundant, 106);
+  io::SceneObject far;
+  far.id = "fuse_far";
+  far.kind = "fuse-14x51";
+  bool placed = false;
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.48, 0.12, 0), Eigen::Vector3d(0.48, -0.05, 0),
+        Eigen::Vector3d(0.47, 0.3, 0), Eigen::Vector3d(-0.18, 0.48, 0)}) {
+    far.position = p;
+    bool clear = true;
+    for (const auto& o : scene.objects) {
+      clear = clear && !io::FootprintsOverlap(o, f.cell.catalogue().Get(o.kind), far,
+                                              f.cell.catalogue().Get(far.kind), 0.03);
+    }
+    if (clear && datasets::ReachOf(f.cell, far).arms.empty()) {
+      placed = true;
+      break;
+    }
+  }
+  ASSERT_TRUE(placed);
+  scene.objects.push_back(far);
+  const VerifiedPlan v = PlanChecked(f.space, scene);
+  ASSERT_TRUE(v.verified) << v.BriefReport();
+  EXPECT_EQ(v.plan.status, PlanStatus::kPartial);
+  EXPECT_EQ(v.verification.report.parts_inserted, 6);
+  ASSERT_EQ(v.plan.unplaced.size(), 1u);
+  EXPECT_EQ(v.plan.unplaced[0].part, "fuse_far");
+  EXPECT_NE(v.plan.unplaced[0].reason.find("cannot reach"), std::string::npos)
+      << v.plan.unplaced[0].reason;
+}
+
+}  // namespace
+}  // namespace bodyspace::plan
