@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace bodyspace::plan {
@@ -91,13 +92,25 @@ int PmpReacher::Relax(Joints* q, const Eigen::VectorXd& goal, int tbg_steps, Rea
   const Eigen::VectorXd x0 = out_;
   const int total = tbg_steps + options_.max_settle_steps;
   int s = 0;
+  // Settling towards a goal beyond reach ends at a boundary equilibrium, not at the goal: stop
+  // when a window of steps no longer shortens the miss noticeably (an unreachable target would
+  // otherwise spend every settle step; reachable ones converge geometrically and never stall).
+  constexpr int kStallWindow = 8;
+  constexpr double kStallGain = 0.02;
+  double window_start_miss = std::numeric_limits<double>::infinity();
   for (s = 1; s <= total; ++s) {
     if (s > 1) body_.Evaluate(*q, &out_, &jac_);
     Eigen::VectorXd virtual_target = goal;
     if (s <= tbg_steps) {
       virtual_target = x0 + MinimumJerk(static_cast<double>(s) / tbg_steps) * (goal - x0);
-    } else if ((goal - out_).cwiseAbs().maxCoeff() < options_.converged) {
-      break;  // at equilibrium on the goal
+    } else {
+      const double miss = (goal - out_).cwiseAbs().maxCoeff();
+      if (miss < options_.converged) break;  // at equilibrium on the goal
+      const int settle = s - tbg_steps - 1;
+      if (settle % kStallWindow == 0) {
+        if (settle > 0 && miss > (1.0 - kStallGain) * window_start_miss) break;
+        window_start_miss = miss;
+      }
     }
     const Eigen::VectorXd force = weight.cwiseProduct(virtual_target - out_);
     const Joints torque = jac_.transpose() * force;
@@ -172,16 +185,28 @@ ReachResult PmpReacher::Reach(const ReachProblem& problem, const TcpSensor* sens
   }
 
   // Close the loop: shift the goal of the internal simulation by what the measurement says the
-  // model got wrong, and relax again from where the arm is.
+  // model got wrong, and relax again from where the arm is. Corrections fix the model's error
+  // (about a millimetre); when the model itself stays centimetres away, the target is beyond
+  // the arm and no correction can bring it closer, so the measurement is only reported.
   Eigen::VectorXd corrected = goal;
   const Eigen::Vector3d flange_goal = problem.target + Eigen::Vector3d(0, 0, problem.tcp_offset);
   TcpSensor::Reading reading = sensor->Measure(q);
-  for (int round = 0; round < options_.max_feedback_rounds; ++round) {
+  const bool model_reaches =
+      result.predicted_miss <= options_.open_loop_tolerance &&
+      (!vertical || result.predicted_axis_error <= 2.0 * options_.axis_tolerance);
+  double last_miss = std::numeric_limits<double>::infinity();
+  for (int round = 0; model_reaches && round < options_.max_feedback_rounds; ++round) {
     const Eigen::Vector3d tcp_error = problem.target - reading.tcp;
     const Eigen::Vector3d flange_error = flange_goal - reading.flange;
     const bool axis_ok = !vertical || AxisFromVertical(reading.tcp, reading.flange) <
                                           0.25 * options_.axis_tolerance;
     if (tcp_error.norm() < options_.feedback_tolerance && axis_ok) break;
+    // A correction that no longer helps (the goal at the edge of the joint ranges) ends it.
+    if (tcp_error.norm() > 0.9 * last_miss && tcp_error.norm() < options_.reach_tolerance &&
+        axis_ok) {
+      break;
+    }
+    last_miss = tcp_error.norm();
     corrected.head<3>() += tcp_error;
     if (body_.has_flange()) corrected.segment<3>(3) += flange_error;
     result.steps += Relax(&q, corrected, 0, nullptr);

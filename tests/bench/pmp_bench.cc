@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -27,6 +28,12 @@ nlohmann::json Distribution(const std::vector<double>& v, double scale) {
           {"max", Percentile(v, 1.0) * scale}, {"count", v.size()}};
 }
 }  // namespace
+
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 int main(int argc, char** argv) {
   std::string models, out = "pmp_bench.json", cell_path = io::ReferenceCellPath();
@@ -55,7 +62,8 @@ int main(int argc, char** argv) {
       std::uniform_real_distribution<double> uz(0.02, 0.15);
       int reachable = 0, reached = 0, unreachable = 0, flagged = 0;
       std::vector<double> closed_err, open_err, axis_err;
-      double seconds = 0;
+      double seconds = 0, cpu_seconds = 0, reachable_cpu = 0, unreachable_cpu = 0;
+      double steps = 0, rounds = 0;
       for (int i = 0; i < targets; ++i) {
         const Eigen::Vector3d p(ux(rng), uy(rng), uz(rng));
         const bool truth = hw::SolveTopDownIk(arm, p).success;
@@ -66,8 +74,14 @@ int main(int argc, char** argv) {
         // Open loop first (what the internal simulation alone predicts), then closed loop.
         const plan::ReachResult open = reacher.Reach(problem);
         const auto t0 = std::chrono::steady_clock::now();
+        const double c0 = ThreadCpuSeconds();
         const plan::ReachResult r = reacher.Reach(problem, &sensor);
+        const double cpu = ThreadCpuSeconds() - c0;
         seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        cpu_seconds += cpu;
+        (truth ? reachable_cpu : unreachable_cpu) += cpu;
+        steps += r.steps;
+        rounds += r.feedback_rounds;
         const double err = (arm.TcpInWorld(r.q) - p).norm();
         const double axis = std::acos(std::clamp(-arm.ToolAxisInWorld(r.q).z(), -1.0, 1.0));
         if (truth) {
@@ -83,7 +97,9 @@ int main(int argc, char** argv) {
       }
       const double reached_share = reachable ? 100.0 * reached / reachable : NAN;
       const double flagged_share = unreachable ? 100.0 * flagged / unreachable : NAN;
-      const double ms = 1e3 * seconds / targets;
+      // CPU time of this thread is "on one core" even when the machine is busy; wall time is
+      // reported beside it.
+      const double ms = 1e3 * cpu_seconds / targets;
       std::printf("%-8s %9d %9.2f %9d %9.2f %10.3f %10.3f %9.3f\n", arm.name().c_str(), reachable,
                   reached_share, unreachable, flagged_share, Percentile(closed_err, 0.99) * 1e3,
                   Percentile(open_err, 0.99) * 1e3, ms);
@@ -95,7 +111,12 @@ int main(int argc, char** argv) {
           {"closed_loop_error_mm", Distribution(closed_err, 1e3)},
           {"open_loop_error_mm", Distribution(open_err, 1e3)},
           {"closed_loop_axis_deg", Distribution(axis_err, 180.0 / M_PI)},
-          {"ms_per_reach_closed_loop", ms}};
+          {"ms_per_reach_closed_loop", ms},
+          {"cpu_ms_per_reachable_target", reachable ? 1e3 * reachable_cpu / reachable : NAN},
+          {"cpu_ms_per_unreachable_target", unreachable ? 1e3 * unreachable_cpu / unreachable : NAN},
+          {"wall_ms_per_reach_closed_loop", 1e3 * seconds / targets},
+          {"mean_relaxation_steps", steps / targets},
+          {"mean_feedback_rounds", rounds / targets}};
     }
     io::WriteFileAtomic(out, result.dump(2) + "\n");
     std::cout << "wrote " << out << "\n";
