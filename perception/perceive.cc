@@ -122,7 +122,8 @@ double NormaliseHalfTurn(double yaw) {
   return yaw;
 }
 
-// The id prefix of a kind: "fuse" for "fuse-14x51", "stand" for "stand-3x14".
+// One line for the summary's notes: enough to find the cluster in the debug overlay and see
+// which tolerance it missed.
 std::string Describe(const ClusterShape& shape, const Classification& c) {
   std::ostringstream s;
   s.precision(1);
@@ -135,6 +136,7 @@ std::string Describe(const ClusterShape& shape, const Classification& c) {
   return s.str();
 }
 
+// The id prefix of a kind: "fuse" for "fuse-14x51", "stand" for "stand-3x14".
 std::string IdPrefix(const io::ObjectKind& kind) {
   const auto dash = kind.name.find('-');
   std::string p = dash == std::string::npos ? kind.name : kind.name.substr(0, dash);

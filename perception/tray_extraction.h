@@ -21,7 +21,7 @@ struct TrayExtractionOptions {
   double ransac_threshold = 0.004;  // m, inlier distance of the plane (facts.md: 4 mm)
   int ransac_iterations = 300;
   double max_tilt = 5.0 * M_PI / 180.0;  // rad between the plane's normal and world z
-  // Points count as objects beyond `sigmas` robust standard deviations of the inliers' distance
+  // Points count as objects beyond `sigmas` standard deviations of the tray points' distance
   // from the plane, and at least `min_height` above it.
   double sigmas = 3.5;
   double min_height = 0.002;  // m
@@ -36,7 +36,7 @@ struct TrayPlane {
   Eigen::Vector4d coefficients = Eigen::Vector4d(0, 0, 1, 0);  // a x + b y + c z + d = 0, c > 0
   Eigen::Isometry3d world_from_tray = Eigen::Isometry3d::Identity();
   int inliers = 0;
-  double sigma = 0.0;       // robust standard deviation of the inliers' distances (m)
+  double sigma = 0.0;       // RMS distance of the tray's points within 3 sigma of the plane (m)
   double height_cut = 0.0;  // m above the plane where objects begin
   double TiltDegrees() const;
 };

@@ -15,6 +15,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
 #include <random>
 
 #include "datasets/scene_generator.h"
@@ -185,6 +186,9 @@ int main(int argc, char** argv) {
   app.add_option("--keep-failures", keep_failures,
                  "write truth.json, frame/ and detected.json of every scene with a failure here");
   CLI11_PARSE(app, argc, argv);
+  // The floor is per core: OpenCV would otherwise spread k-means and the distance transform
+  // over its thread pool, which the per-thread CPU clock below does not see.
+  cv::setNumThreads(1);
 
   try {
     const hw::Cell cell = hw::Cell::Load();
