@@ -4,6 +4,7 @@
 // perceived. Prints a table and writes it as JSON.
 //
 //   bodyspace-bench-perception [--scenes 50] [--seed 1000] [--fill 0.35] [--out FILE.json]
+//                              [--kind KIND ...] [--keep-failures DIR]
 #include <time.h>
 
 #include <CLI/CLI.hpp>
