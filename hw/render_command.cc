@@ -12,7 +12,9 @@ int main(int argc, char** argv) {
       "simulated Kinect RGB-D frame of a scene (Embree ray casting) -> frame artifact",
       [&](CLI::App& app) -> std::function<int()> {
         app.add_option("--cell", o.cell_path, "cell file (default: the built-in reference cell)");
-        app.add_option("--scene", o.scene_path, "scene to render (bodyspace.scene/1)")->required();
+        app.add_option("--scene", o.scene_path, "scene to render (bodyspace.scene/1)")
+            ->required()
+            ->transform(io::ArtifactInput());
         app.add_option("--out", o.out_dir, "frame directory to write")->required();
         app.add_option("--seed", o.render.seed, "seed of the sensor noise")->capture_default_str();
         app.add_option("--noise", noise, "depth noise: kinect | none (exact depth)")

@@ -13,9 +13,12 @@ int main(int argc, char** argv) {
       argc, argv, "sim", "execute a robot program on the true kinematics and check it",
       [&](CLI::App& app) -> std::function<int()> {
         app.add_option("--cell", o.cell_path, "cell file (default: the built-in reference cell)");
-        app.add_option("--scene", o.scene_path, "scene file (bodyspace.scene/1)")->required();
+        app.add_option("--scene", o.scene_path, "scene file (bodyspace.scene/1)")
+            ->required()
+            ->transform(io::ArtifactInput());
         app.add_option("--program", o.program_path, "program file (bodyspace.program/1)")
-            ->required();
+            ->required()
+            ->transform(io::ArtifactInput());
         app.add_option("--out", o.out_dir, "report directory to create")->required();
         app.add_flag("--overwrite", o.overwrite, "replace an existing report directory");
         app.add_option("--margin", o.sim.arm_arm_margin, "clearance between arms (m)")

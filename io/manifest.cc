@@ -7,6 +7,7 @@
 #include <ctime>
 #include <random>
 
+#include "io/artifact_store.h"
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/json_fields.h"
@@ -205,6 +206,7 @@ fs::path ArtifactWriter::Commit() {
   }
   committed_ = true;
   if (!old.empty()) fs::remove_all(old, ec);
+  RegisterInSessionStore(destination_);
   return destination_;
 }
 

@@ -7,6 +7,7 @@
 #include <exception>
 #include <iostream>
 
+#include "io/artifact_store.h"
 #include "io/error.h"
 
 namespace bodyspace::io {
@@ -23,6 +24,28 @@ std::string QuoteArg(const std::string& a) {
   return q + "'";
 }
 }  // namespace
+
+std::string SessionStoreFromArguments(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--store" && i + 1 < argc) return argv[i + 1];
+    if (a.rfind("--store=", 0) == 0) return a.substr(8);
+  }
+  return ArtifactStore::DefaultRoot().string();
+}
+
+CLI::Validator ArtifactInput() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        try {
+          value = ResolveArtifactInput(value);
+          return {};
+        } catch (const std::exception& e) {
+          return e.what();
+        }
+      },
+      "", "ARTIFACT");
+}
 
 std::string CommandLine(int argc, char** argv) {
   std::string s;
@@ -44,6 +67,14 @@ int StageMain(int argc, char** argv, const std::string& stage, const std::string
   try {
     CLI::App app(summary, prefix);
     app.set_help_flag("-h,--help", "Print this help and exit");
+    // The store is known before the stage's own flags are parsed, so that their values (ids
+    // and tags of inputs) can be resolved against it.
+    std::string store = SessionStoreFromArguments(argc, argv);
+    app.add_option("--store", store,
+                   "artifact store that registers what this stage writes and resolves ids and "
+                   "tags given as inputs (default $BODYSPACE_STORE or ./.bodyspace/store; "
+                   "'none' to register nothing)");
+    SetSessionStore(store == "none" ? std::filesystem::path() : std::filesystem::path(store));
     std::function<int()> run = setup(app);
     try {
       app.parse(argc, argv);

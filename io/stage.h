@@ -15,6 +15,13 @@ using StageSetup = std::function<std::function<int()>(CLI::App& app)>;
 int StageMain(int argc, char** argv, const std::string& stage, const std::string& summary,
               const StageSetup& setup);
 
+// The store named by --store (either form) in the arguments, else ArtifactStore::DefaultRoot().
+std::string SessionStoreFromArguments(int argc, char** argv);
+
+// A CLI11 transform for options that name an input artifact or a file in one: ids and tags of
+// the session store are replaced by the stored artifact's checkout (ResolveArtifactInput).
+CLI::Validator ArtifactInput();
+
 // The command line as given, for manifests.
 std::string CommandLine(int argc, char** argv);
 // The command line of the running stage (set by StageMain).

@@ -13,8 +13,11 @@ int main(int argc, char** argv) {
       "evaluate a body model on a babbling log: TCP RMSE, 95th percentile and maximum error",
       [&](CLI::App& app) -> std::function<int()> {
         app.add_option("--model", model, "body-model artifact directory (or body_model.txt)")
-            ->required();
-        app.add_option("--log", log, "babble artifact directory or babble.csv")->required();
+            ->required()
+            ->transform(io::ArtifactInput());
+        app.add_option("--log", log, "babble artifact directory or babble.csv")
+            ->required()
+            ->transform(io::ArtifactInput());
         app.add_flag("--json", json, "print one JSON object instead of a line of text");
         return [&]() {
           const learn::BodyEvaluation e = learn::RunEvalBodyStage(model, log);

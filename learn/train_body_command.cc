@@ -16,7 +16,9 @@ int main(int argc, char** argv) {
       argc, argv, "train-body",
       "learn an arm's body model (MLP + Levenberg-Marquardt) from a babble artifact",
       [&](CLI::App& app) -> std::function<int()> {
-        app.add_option("--log", o.log_dir, "babble artifact directory")->required();
+        app.add_option("--log", o.log_dir, "babble artifact directory")
+            ->required()
+            ->transform(io::ArtifactInput());
         app.add_option("--out", o.out_dir, "body-model artifact directory to write")->required();
         app.add_option("--epochs", o.train.lm.max_epochs, "maximum LM epochs per restart")
             ->capture_default_str();

@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) -> std::function<int()> {
         app.add_option("--cloud", o.cloud_path,
                        "TCP points in time order: a PCD file or a babble artifact directory")
-            ->required();
+            ->required()
+            ->transform(io::ArtifactInput());
         app.add_option("--out", o.out_dir, "space-map artifact directory to write")->required();
         app.add_option("--strategy", strategy, "growth rule: paper or fritzke")
             ->capture_default_str();
@@ -54,7 +55,8 @@ int main(int argc, char** argv) {
         app.add_option("--cell", o.cell_path, "cell file placing the arm (default: reference)");
         app.add_option("--overlay", o.overlay_map,
                        "another arm's space-map artifact: adds the shared-workspace and reward "
-                       "figures");
+                       "figures")
+            ->transform(io::ArtifactInput());
         app.add_flag("--no-figures", no_figures, "skip the PNG figures");
         app.add_flag("--overwrite", o.overwrite, "replace an existing artifact");
         app.add_flag("--full-report", full_report, "print the full training report");
