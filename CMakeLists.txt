@@ -33,17 +33,19 @@ if(BODYSPACE_WERROR)
   add_compile_options(-Werror)
 endif()
 if(BODYSPACE_NATIVE)
-  add_compile_options(-march=native)
-  # Debian builds PCL (and Ceres) for baseline x86-64, where Eigen aligns to 16 bytes and
-  # allocates with plain malloc/free; with AVX our code would align to 32 or 64, and an Eigen
-  # member in a PCL type then has two layouts. Capping the alignment keeps one layout and still
-  # lets Eigen use AVX arithmetic (with unaligned loads). The cap alone is not enough: Eigen 3.4
-  # keeps EIGEN_DEFAULT_ALIGN_BYTES at the ISA's 64 and so allocates with its handmade aligned
-  # malloc (original pointer stored before the block), which PCL then frees with free() (or
-  # the reverse: "double free or corruption (out)" in RandomSampleConsensus). Declaring malloc
-  # aligned makes our Eigen allocate like PCL's.
-  add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  # Tuned for this machine, but without AVX. Debian builds PCL (and Ceres) for baseline x86-64,
+  # where Eigen aligns to 16 bytes and allocates with plain malloc/free. With AVX or AVX-512
+  # our Eigen needs 32- or 64-byte aligned heap blocks and allocates them with its handmade
+  # aligned malloc (the original pointer stored before the block), even under
+  # EIGEN_MAX_ALIGN_BYTES=16; PCL then free()s such a block ("double free or corruption (out)"
+  # in RandomSampleConsensus). Declaring malloc aligned instead (EIGEN_MALLOC_ALREADY_ALIGNED)
+  # breaks Eigen's own AVX-512 GEMM, which stores packets aligned into its blocking buffers
+  # (segfault in learn/). With SSE only, our Eigen and Debian's agree on layout and allocator.
+  add_compile_options(-march=native -mno-avx)
 endif()
+# Eigen's default on glibc, stated because Eigen drops it under AddressSanitizer, where an ASan
+# build would again allocate unlike PCL.
+add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 
 # ---- System packages (Debian 12) -------------------------------------------------------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

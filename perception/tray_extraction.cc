@@ -18,6 +18,13 @@
 
 namespace bodyspace::perception {
 
+// Debian's PCL is built for baseline x86-64, where Eigen allocates with plain malloc and free.
+// PCL frees blocks that our code allocated and the reverse, so our Eigen must allocate the
+// same way: no AVX (which needs Eigen's handmade aligned malloc), see CMakeLists.txt. The heap
+// broke inside PCL's RANSAC when it did not.
+static_assert(EIGEN_DEFAULT_ALIGN_BYTES <= 16 && EIGEN_MALLOC_ALREADY_ALIGNED,
+              "Eigen must allocate with plain malloc to share the heap with Debian's PCL");
+
 bool TrayExtractionOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& field, double value, const std::string& rule) {
     if (error != nullptr) *error = field + " = " + std::to_string(value) + ": " + rule;
