@@ -307,7 +307,9 @@ double World::PartToObject(int part, int object) const {
   const WorldObject& p = objects_[part];
   const WorldObject& o = objects_[object];
   const double d = CapsuleToObject(PartCapsule(part), object);
-  if (!o.IsStand() || d >= 0.0) return d;
+  // The capsule reaches the part's radius below its flat base, so a part lowered into a hole
+  // comes within its radius of the stand before its base enters: that is no contact either.
+  if (!o.IsStand() || d >= 0.5 * p.kind.diameter) return d;
   // Touching a stand: fine if the part is going into one of its free holes.
   for (const WorldHole& h : holes_) {
     if (h.stand != object || h.part >= 0 || o.kind.accepts != p.kind.name) continue;
