@@ -28,8 +28,10 @@ struct Val3Options {
   std::string counter_output = "BasicIO-2\\%O%1";  // this arm's counter, bit %1
   // Counter of the peer arm number %2 (0-based among the others), bit %1.
   std::string peer_input = "BasicIO-2\\%I%2%1";
-  double speed_percent = 100.0;  // mdesc vel / accel / decel in % of nominal (timing is in
-                                 // the samples; the program's override applies on top)
+  // mdesc vel / accel / decel in % of the nominal joint speeds and accelerations: the plan's
+  // speed override, so that the controller keeps to the limits the plan was timed with (run
+  // at a monitor speed of 100 %).
+  double speed_percent = 30.0;
   bool IsValid(std::string* error) const;
 };
 

@@ -42,7 +42,7 @@ struct AssemblyPlannerOptions {
   double gripper_time = 0.5;  // s per grasp and per release (the PG70 needs about 0.2 s)
   // A part or hole farther than this from every neuron of an arm's space map lies outside
   // that arm's peripersonal space (m); PMP is not even asked.
-  double map_coverage = 0.06;
+  double map_coverage = 0.10;
   // One arm in the shared cell at a time: every sub-task waits for every earlier one. The
   // conservative plan the verifier falls back to.
   bool serialise_all = false;

@@ -210,19 +210,88 @@ class Session {
     return hw::InsertionPointOf(h.geometry, *p.kind);
   }
 
+  // A reach on the body model, closed by the tool sensor the way that keeps the true path
+  // straight, not only its end: the model's bias at the start (predicted minus measured TCP)
+  // is added to the target, so the internal simulation's straight line is the true straight
+  // line up to how the bias changes along it; what is left at the end is measured and
+  // corrected by short further reaches. (PMP's own closed loop corrects the end only: the true
+  // path then ends with a detour as large as the model's error, inside a hole.)
+  // Moves whose path only has to stay high (`straight` false) use PMP's own closed loop.
   std::optional<ReachResult> Reach(int a, const hw::Joints& from, const Eigen::Vector3d& target,
-                                   std::string* why) {
+                                   std::string* why, bool straight = false) {
     ReachProblem problem;
     problem.start = from;
     problem.target = target;
+    const TcpSensor* sensor = space_.sensor(a);
     ++reaches_;
-    ReachResult r = reachers_[a].Reach(problem, space_.sensor(a));
-    if (!r.IsReached()) {
-      if (why != nullptr) *why = r.message.empty() ? ToString(r.status) : r.message;
-      return std::nullopt;
+    if (sensor == nullptr || !straight) {
+      ReachResult r = reachers_[a].Reach(problem, sensor);
+      if (!r.IsReached()) {
+        if (why != nullptr) *why = r.message.empty() ? ToString(r.status) : r.message;
+        return std::nullopt;
+      }
+      return r;
     }
-    return r;
+    const Eigen::Vector3d bias = bodies_[a].Outputs(from).head<3>() - sensor->Measure(from).tcp;
+    problem.target = target + bias;
+    ReachResult r = reachers_[a].Reach(problem);
+    const PmpOptions& pmp = reachers_[a].options();
+    for (int round = 0;; ++round) {
+      if (r.status == ReachStatus::kInvalid) break;
+      const TcpSensor::Reading m = sensor->Measure(r.q);
+      const Eigen::Vector3d miss = target - m.tcp;
+      const Eigen::Vector3d axis = m.flange - m.tcp;
+      const double axis_error = std::acos(std::clamp(axis.normalized().z(), -1.0, 1.0));
+      r.measured_miss = miss.norm();
+      r.measured_axis_error = axis_error;
+      if (miss.norm() <= pmp.reach_tolerance && axis_error <= pmp.axis_tolerance) {
+        r.status = ReachStatus::kReached;
+        return r;
+      }
+      if (round >= pmp.max_feedback_rounds || miss.norm() > 0.05) break;
+      problem.start = r.q;
+      problem.target += miss;
+      ++reaches_;
+      ReachResult more = reachers_[a].Reach(problem);
+      if (more.status == ReachStatus::kInvalid) break;
+      r.joint_path.insert(r.joint_path.end(), more.joint_path.begin() + 1, more.joint_path.end());
+      r.tcp_path.insert(r.tcp_path.end(), more.tcp_path.begin() + 1, more.tcp_path.end());
+      r.q = more.q;
+      r.predicted_miss = more.predicted_miss;
+      r.steps += more.steps;
+      ++r.feedback_rounds;
+    }
+    if (why != nullptr) {
+      std::ostringstream s;
+      s << "ends " << Mm(r.measured_miss.value_or(r.predicted_miss)) << " from the target";
+      if (r.measured_axis_error)
+        s << ", gripper " << *r.measured_axis_error * 180 / M_PI << " deg from vertical";
+      *why = s.str();
+    }
+    return std::nullopt;
   }
+
+  // Down to `point` from where the arm stands above it, through a point `pre_entry` above it
+  // where a carried part is just above a hole's opening, so that the last centimetres (into
+  // the hole, around a fuse) are corrected from a measurement taken right there.
+  std::optional<ReachResult> Descend(int a, const hw::Joints& from, const Eigen::Vector3d& point,
+                                     std::string* why) {
+    auto pre = Reach(a, from, point + Eigen::Vector3d(0, 0, kPreEntry), why, true);
+    if (!pre) return std::nullopt;
+    auto at = Reach(a, pre->q, point, why, true);
+    if (!at) return std::nullopt;
+    pre->joint_path.insert(pre->joint_path.end(), at->joint_path.begin() + 1, at->joint_path.end());
+    pre->q = at->q;
+    pre->measured_miss = at->measured_miss;
+    pre->measured_axis_error = at->measured_axis_error;
+    return pre;
+  }
+  // m: the pre-entry point's height above the final one: a 51 mm fuse's bottom 20 mm above a
+  // 25 mm deep hole's opening, so that the simulator's capsule around the part (it reaches the
+  // part's radius below its base) stays clear of the stand's top until the part is over the
+  // hole within tolerance.
+  static constexpr double kPreEntry = 0.045;
+  static constexpr double kReleaseLift = 0.0005;  // m
 
   // Whether the arm's space map represents `p` at all (its peripersonal space).
   bool InSpace(int a, const Eigen::Vector3d& p, double* distance = nullptr) const {
@@ -250,7 +319,7 @@ class Session {
       if (!above) {
         e.why = "PMP does not reach above it: " + why;
       } else {
-        auto at = Reach(a, above->q, point, &why);
+        auto at = Descend(a, above->q, point, &why);
         if (!at) {
           e.why = "PMP does not reach it: " + why;
         } else {
@@ -283,15 +352,24 @@ class Session {
     const Eigen::Vector3d grasp = GraspPoint(part);
     // How the part will hang in the fingers: its grasp point relative to the measured TCP.
     const Eigen::Vector3d offset = grasp - Measured(a, g.at);
-    const Eigen::Vector3d tcp_target = target - offset;
+    // Half a millimetre above the floor or the tray: the last correction may overshoot by
+    // that much, and the part may press in by only contact_tolerance (0.5 mm).
+    const Eigen::Vector3d tcp_target = target - offset + Eigen::Vector3d(0, 0, kReleaseLift);
     const Eigen::Vector3d up(0, 0, options_.approach_height);
     std::string w;
-    auto above = Reach(a, g.above.q, tcp_target + up, &w);
+    // Straight up with the part (the descent's corrections reversed could press it into the
+    // tray), across, down.
+    auto lift = Reach(a, g.at.q, grasp + up, &w, true);
+    if (!lift) {
+      *why = "PMP does not lift the part: " + w;
+      return std::nullopt;
+    }
+    auto above = Reach(a, lift->q, tcp_target + up, &w);
     if (!above) {
       *why = "PMP does not reach above the target: " + w;
       return std::nullopt;
     }
-    auto at = Reach(a, above->q, tcp_target, &w);
+    auto at = Descend(a, above->q, tcp_target, &w);
     if (!at) {
       *why = "PMP does not reach the target: " + w;
       return std::nullopt;
@@ -304,6 +382,7 @@ class Session {
     SetJ6(&down.joint_path, grasp_j6);
     const double release_j6 = J6ForJawYaw(a, at->q, BestJawYaw(target, &part, target_hole));
     if (!above->joint_path.empty()) above->joint_path.front()[5] = grasp_j6;
+    lift->q[5] = grasp_j6;
     BlendJ6(&above->joint_path, release_j6);
     SetJ6(&at->joint_path, release_j6);
 
@@ -322,7 +401,8 @@ class Session {
     c.actions.push_back({io::StepType::kMove, tail(to_grasp.joint_path), {}});
     c.actions.push_back({io::StepType::kMove, tail(down.joint_path), {}});
     c.actions.push_back({io::StepType::kGrasp, {}, grasp});
-    c.actions.push_back({io::StepType::kMove, back(down.joint_path), {}});
+    SetJ6(&lift->joint_path, grasp_j6);
+    c.actions.push_back({io::StepType::kMove, tail(lift->joint_path), {}});
     c.actions.push_back({io::StepType::kMove, tail(above->joint_path), {}});
     c.actions.push_back({io::StepType::kMove, tail(at->joint_path), {}});
     c.actions.push_back({io::StepType::kRelease, {}, tcp_target});
@@ -589,8 +669,8 @@ class Session {
       std::vector<int> candidates = shared_[a][b].neurons;
       std::optional<Cycle> c;
       for (int attempt = 0; attempt < 8 && !c && !candidates.empty(); ++attempt) {
-        const learn::EmptyArea area = learn::FindEmptyArea(space_.models(a).map, candidates,
-                                                           footprints, options_.empty_area);
+        const learn::EmptyArea area =
+            learn::FindEmptyArea(space_.models(a).map, candidates, footprints, options_.empty_area);
         if (!area.found()) {
           p.last_failure = "no empty area shared with " + Name(b) + ": " + area.message;
           break;

@@ -96,7 +96,9 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
   io::WriteProgram(writer.PathFor("program.json").string(), v.plan.program);
   io::WriteFileAtomic(writer.PathFor("report.json"), PlanReportJson(v).dump(2) + "\n");
   if (options.robot_programs) {
-    io::WriteVal3Applications(writer.PathFor("val3"), v.plan.program);
+    io::Val3Options val3;
+    val3.speed_percent = 100.0 * options.planning.planner.timing.speed_override;
+    io::WriteVal3Applications(writer.PathFor("val3"), v.plan.program, val3);
     io::WriteRosTrajectories(writer.PathFor("ros"), v.plan.program);
   }
   if (options.figures) {

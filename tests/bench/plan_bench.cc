@@ -7,7 +7,8 @@
 //    another reaches as placeable (relocation through the shared workspace);
 //  - planning time (floor 1 s, aim 0.2 s for six fuses and two stands, one core), makespan,
 //    waits and relocations per kind.
-//   bodyspace-bench-plan --models MODELS_DIR [--layouts 200] [--out plan_bench.json]
+//   bodyspace-bench-plan [--models MODELS_DIR] [--layouts 200] [--out plan_bench.json]
+// Without --models the small models of the planner tests are used (trained once, cached).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #include "hw/world.h"
 #include "io/atomic_file.h"
 #include "plan/verified_planning.h"
+#include "tests/plan/plan_fixture.h"
 
 using namespace bodyspace;
 
@@ -62,14 +64,15 @@ int main(int argc, char** argv) {
   std::string models, out = "plan_bench.json", cell_path = io::ReferenceCellPath();
   int layouts = 200;
   CLI::App app("planner benchmark");
-  app.add_option("--models", models, "models directory (<arm>/body, <arm>/space)")->required();
+  app.add_option("--models", models, "models directory (<arm>/body, <arm>/space)");
   app.add_option("--cell", cell_path, "cell file");
   app.add_option("--layouts", layouts, "random layouts (kinds round robin)");
   app.add_option("--out", out, "JSON result file");
   CLI11_PARSE(app, argc, argv);
   try {
     const hw::Cell cell = hw::Cell::Load(cell_path);
-    const auto arm_models = plan::LoadArmModels(cell, models);
+    const auto arm_models =
+        models.empty() ? plan::testing::CellModels(cell) : plan::LoadArmModels(cell, models);
     const plan::PlanningSpace space(cell, arm_models);
     const std::vector<datasets::LayoutKind> kinds = {
         datasets::LayoutKind::kStructured, datasets::LayoutKind::kScattered,

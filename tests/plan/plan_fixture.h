@@ -30,7 +30,7 @@ inline std::filesystem::path ModelCacheDir() {
 #endif
 }
 
-// The models of one arm: babbling 3000 samples, a 16-16 network for 60 epochs (millimetres off;
+// The models of one arm: babbling 5000 samples, a 20-20 network for 80 epochs (millimetres off;
 // PMP's closed loop corrects), a paper-GNG map of the babbled TCPs.
 // The cache is keyed by what the models depend on: the arm, where it stands, its ranges and the
 // training recipe (`recipe`), so cells that share an arm share its models.
@@ -54,14 +54,14 @@ inline ArmModels TrainArmModels(const hw::Arm& arm, const hw::Cell& cell,
   }
   datasets::BabbleOptions b;
   b.arm = arm.name();
-  b.samples = 3000;
+  b.samples = 5000;
   b.show_progress = false;
   io::BabbleLog log;
   if (!datasets::RunBabble(cell, b, &log).IsSuccess()) throw std::runtime_error("babble failed");
   learn::TrainBodyOptions t;
-  t.hidden = {16, 16};
+  t.hidden = {20, 20};
   t.restarts = 1;
-  t.lm.max_epochs = 60;
+  t.lm.max_epochs = 80;
   t.threads = 1;
   t.show_progress = false;
   learn::BodyModel body;
@@ -79,7 +79,7 @@ inline ArmModels TrainArmModels(const hw::Arm& arm, const hw::Cell& cell,
   return MakeArmModels(arm, std::move(body), std::move(map));
 }
 
-inline std::vector<ArmModels> CellModels(const hw::Cell& cell, const std::string& recipe = "v1") {
+inline std::vector<ArmModels> CellModels(const hw::Cell& cell, const std::string& recipe = "v2") {
   std::vector<ArmModels> models;
   for (const hw::Arm& arm : cell.arms()) models.push_back(TrainArmModels(arm, cell, recipe));
   return models;
