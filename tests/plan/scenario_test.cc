@@ -155,3 +155,20 @@ TEST(Scenario, ImpossibleFuseReportedRestDone) {
 
 }  // namespace
 }  // namespace bodyspace::plan
+namespace bodyspace::plan {
+namespace {
+TEST(Debug, Violations) {
+  const auto& f = Reference();
+  const io::Scene scene = Layout(f.cell, datasets::LayoutKind::kStructured, 101);
+  AssemblyPlannerOptions o;
+  auto planner = AssemblyPlanner::Create(f.space, o);
+  const PlanResult r = planner->Solve(AssemblyProblem{scene, {}, {}});
+  std::cerr << r.FullReport();
+  const auto sim = hw::Simulate(f.cell, scene, r.program);
+  for (const auto& v : sim.report.violations) {
+    std::cerr << v.message << " step " << v.step.value_or(-1) << " where " << v.where.transpose()
+              << "\n";
+  }
+}
+}  // namespace
+}  // namespace bodyspace::plan
