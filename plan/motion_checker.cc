@@ -27,7 +27,7 @@ PredictedMotion MotionChecker::Predict(BodyEvaluator& body, const std::vector<do
   m.time_step = options_.time_step;
   if (t.empty()) return m;
   const double duration = t.back() - t.front();
-  const int n = static_cast<int>(std::floor(duration / options_.time_step)) + 2;
+  const int n = static_cast<int>(std::ceil(duration / options_.time_step - 1e-9)) + 1;
   std::size_t k = 0;
   for (int i = 0; i < n; ++i) {
     const double ti = t.front() + std::min(duration, i * options_.time_step);

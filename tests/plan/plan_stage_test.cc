@@ -25,7 +25,7 @@ void WriteModelsDir(const std::filesystem::path& dir, const std::vector<ArmModel
     io::WriteBodyModel((dir / m.arm / "body").string(), m.body.ToData());
     io::ArtifactWriter writer(dir / m.arm / "space", io::kSpaceMapKind, false);
     io::WriteSpaceMapFiles(writer.PathFor(io::kSpaceMapNodesFile).parent_path(), m.map.ToFiles());
-    writer.manifest().metrics = {{"arm", m.arm}};
+    writer.manifest().metrics = {{"format", io::kSpaceMapFormat}, {"arm", m.arm}};
     writer.Commit();
   }
 }
