@@ -21,7 +21,7 @@ struct VerifiedPlanningOptions {
     o.record_traces = false;
     return o;
   }();
-  int max_attempts = 8;  // plans tried, the first included
+  int max_attempts = 16;  // plans tried, the first included
 
   bool IsValid(std::string* error) const;
 };
