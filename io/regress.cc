@@ -1,0 +1,479 @@
+#include "io/regress.h"
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <regex>
+#include <sstream>
+
+#include "io/atomic_file.h"
+#include "io/catalogue.h"
+#include "io/cell.h"
+#include "io/error.h"
+#include "io/json_fields.h"
+#include "io/progress.h"
+#include "io/scene.h"
+#include "io/sha256.h"
+
+namespace bodyspace::io {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::vector<std::string> ArmNames() {
+  const CellDescription cell = ReadCellDescription(ReferenceCellPath());
+  std::vector<std::string> names;
+  for (const auto& a : cell.arms) names.push_back(a.name);
+  return names;
+}
+
+// Machine-dependent numbers are not regressions.
+bool IsTiming(const std::string& key) {
+  static const std::regex timing(
+      "(time|seconds|elapsed|wall|cpu|per_epoch|_eta|train_s|planning_s|_ms_per|per_frame_ms|"
+      "registered|created|code_version)",
+      std::regex::icase);
+  if (key.find("makespan") != std::string::npos) return false;  // planned, not measured
+  return std::regex_search(key, timing);
+}
+
+void Flatten(const json& j, const std::string& prefix, std::map<std::string, json>* out) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it)
+      Flatten(it.value(), prefix + "." + it.key(), out);
+  } else if (j.is_array()) {
+    if (j.size() > 8) return;  // curves and histories: their summaries are compared instead
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      Flatten(j[i], prefix + "[" + std::to_string(i) + "]", out);
+    }
+  } else if (j.is_number() || j.is_string() || j.is_boolean()) {
+    if (!IsTiming(prefix)) (*out)[prefix] = j;
+  }
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Detections matched to the truth greedily by distance (within 10 mm, the perception floors'
+// radius): counts, kind agreement and position errors.
+void SceneMetrics(const Scene& scene, const Scene* truth, const std::string& prefix,
+                  std::map<std::string, json>* out) {
+  int fuses = 0, stands = 0, filled = 0;
+  for (const auto& o : scene.objects) {
+    (o.kind.rfind("fuse", 0) == 0 ? fuses : stands) += 1;
+    filled += static_cast<int>(o.filled.size());
+  }
+  (*out)[prefix + ".objects"] = scene.objects.size();
+  (*out)[prefix + ".fuses"] = fuses;
+  (*out)[prefix + ".stands"] = stands;
+  (*out)[prefix + ".filled_holes"] = filled;
+  if (truth == nullptr) return;
+  std::vector<bool> used(scene.objects.size(), false);
+  std::vector<double> errors;
+  int kind_correct = 0;
+  for (const auto& t : truth->objects) {
+    int best = -1;
+    double best_d = 0.010;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+      if (used[i]) continue;
+      const double d = (scene.objects[i].position - t.position).head<2>().norm();
+      if (d <= best_d) {
+        best_d = d;
+        best = static_cast<int>(i);
+      }
+    }
+    if (best < 0) continue;
+    used[best] = true;
+    errors.push_back(best_d * 1e3);
+    kind_correct += scene.objects[best].kind == t.kind ? 1 : 0;
+  }
+  (*out)[prefix + ".matched"] = errors.size();
+  (*out)[prefix + ".missed"] = truth->objects.size() - errors.size();
+  (*out)[prefix + ".spurious"] = scene.objects.size() - errors.size();
+  (*out)[prefix + ".kind_correct"] = kind_correct;
+  if (!errors.empty()) {
+    (*out)[prefix + ".position_error_median_mm"] = Median(errors);
+    (*out)[prefix + ".position_error_max_mm"] = *std::max_element(errors.begin(), errors.end());
+  }
+}
+
+std::string Format(const json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_number_float()) {
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%.6g", v.get<double>());
+    return buf;
+  }
+  return v.dump();
+}
+
+// Runs one stage with its output in `log`; returns its exit status.
+int RunStage(const fs::path& exe, const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> argv_s{exe.string()};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  // The user's store is not the regression's business.
+  argv_s.push_back("--store");
+  argv_s.push_back("none");
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw Error("regress: cannot start " + exe.string());
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      ::close(fd);
+    }
+    ::execv(argv[0], argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string LastLine(const fs::path& log) {
+  std::string text;
+  try {
+    text = ReadFile(log);
+  } catch (const Error&) {
+    return "";
+  }
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
+  const std::size_t nl = text.find_last_of('\n');
+  return nl == std::string::npos ? text : text.substr(nl + 1);
+}
+
+}  // namespace
+
+RegressProfile PinnedProfile(const std::string& name) {
+  Require(name == "quick" || name == "full", "regress", "profile must be quick or full");
+  const bool quick = name == "quick";
+  RegressProfile p;
+  p.name = name;
+  const std::string seed = "101";
+  const std::vector<std::string> arms = ArmNames();
+  for (const auto& arm : arms) {
+    p.steps.push_back({"babble/" + arm,
+                       "babble",
+                       {"--arm", arm, "--samples", quick ? "3000" : "10000", "--seed", seed,
+                        "--out", "{out}/" + arm + "/babble"},
+                       arm + "/babble",
+                       ""});
+  }
+  for (const auto& arm : arms) {
+    // One thread and no time budget: training is deterministic for a seed and thread count,
+    // and a budget would make the result depend on the machine's speed.
+    p.steps.push_back(
+        {"train-body/" + arm,
+         "train-body",
+         {"--log", "{out}/" + arm + "/babble", "--out", "{out}/models/" + arm + "/body", "--epochs",
+          quick ? "25" : "300", "--restarts", quick ? "1" : "2", "--threads", "1", "--time-budget",
+          "0", "--seed", seed},
+         "models/" + arm + "/body",
+         ""});
+    p.steps.push_back({"train-space/" + arm,
+                       "train-space",
+                       {"--cloud", "{out}/" + arm + "/babble/tcp.pcd", "--out",
+                        "{out}/models/" + arm + "/space", "--seed", seed, "--no-figures"},
+                       "models/" + arm + "/space",
+                       ""});
+  }
+  const std::vector<std::string> kinds = {"structured", "scattered", "redundant", "cooperation",
+                                          "two-types"};
+  for (const auto& kind : kinds) {
+    p.steps.push_back({"scene/" + kind,
+                       "scene",
+                       {"--kind", kind, "--seed", seed, "--out", "{out}/scenes/" + kind + ".json"},
+                       "scenes/" + kind + ".json",
+                       ""});
+  }
+  p.steps.push_back({"render/scattered",
+                     "render",
+                     {"--scene", "{out}/scenes/scattered.json", "--out", "{out}/frames/scattered",
+                      "--seed", seed},
+                     "frames/scattered",
+                     ""});
+  p.steps.push_back(
+      {"perceive/scattered",
+       "perceive",
+       {"--frame", "{out}/frames/scattered", "--out", "{out}/scenes/scattered.detected.json"},
+       "scenes/scattered.detected.json",
+       "scenes/scattered.json"});
+  std::vector<std::pair<std::string, std::string>> plans = {
+      {"scattered-detected", "scenes/scattered.detected.json"}};
+  if (!quick) {
+    for (const auto& kind : kinds) plans.emplace_back(kind, "scenes/" + kind + ".json");
+  }
+  for (const auto& [label, scene] : plans) {
+    p.steps.push_back(
+        {"plan/" + label,
+         "plan",
+         {"--models", "{out}/models", "--scene", "{out}/" + scene, "--out", "{out}/plans/" + label},
+         "plans/" + label,
+         ""});
+    // The simulator judges against the ground truth, whatever the planner saw.
+    const std::string truth =
+        label == "scattered-detected" ? "scenes/scattered.json" : "scenes/" + label + ".json";
+    p.steps.push_back({"sim/" + label,
+                       "sim",
+                       {"--scene", "{out}/" + truth, "--program",
+                        "{out}/plans/" + label + "/program.json", "--out", "{out}/sim/" + label},
+                       "sim/" + label,
+                       ""});
+  }
+  return p;
+}
+
+bool RegressOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (profile != "quick" && profile != "full") return fail("profile: quick or full");
+  if (baseline.empty()) return fail("baseline: name the baseline file");
+  if (work_dir.empty()) return fail("work_dir: name a directory for the pipeline's outputs");
+  if (bin_dir.empty()) return fail("bin_dir: where the stage executables are");
+  return true;
+}
+
+Baseline ReadBaseline(const std::string& path) {
+  const json j = ReadJsonFile(path);
+  JsonFields f(j, path);
+  f.RequireFormat(kBaselineFormat);
+  Baseline b;
+  b.profile = f.String("profile");
+  Require(b.profile == "quick" || b.profile == "full", path, "profile must be quick or full");
+  const json& entries = f.raw().at("entries");
+  Require(entries.is_object(), path, "entries: must be an object");
+  for (auto it = entries.begin(); it != entries.end(); ++it) {
+    const std::string where = path + ": entries." + it.key();
+    Require(it.value().is_object() && it.value().contains("value"), where,
+            "needs {\"value\": ...}");
+    BaselineEntry e;
+    e.value = it.value().at("value");
+    Require(e.value.is_number() || e.value.is_string() || e.value.is_boolean(), where,
+            "value must be a number, string or boolean");
+    if (e.value.is_number_float()) {
+      Require(std::isfinite(e.value.get<double>()), where, "value is not finite");
+    }
+    for (const char* k : {"abs", "rel"}) {
+      if (!it.value().contains(k)) continue;
+      const json& t = it.value().at(k);
+      Require(t.is_number() && t.get<double>() >= 0.0, where,
+              std::string(k) + " must be a number >= 0");
+      (std::string(k) == "abs" ? e.abs : e.rel) = t.get<double>();
+    }
+    e.digest = it.value().value("digest", false);
+    b.entries[it.key()] = e;
+  }
+  return b;
+}
+
+void WriteBaseline(const std::string& path, const Baseline& baseline) {
+  json entries = json::object();
+  for (const auto& [k, e] : baseline.entries) {
+    json v = {{"value", e.value}};
+    if (e.abs > 0) v["abs"] = e.abs;
+    if (e.rel > 0) v["rel"] = e.rel;
+    if (e.digest) v["digest"] = true;
+    entries[k] = v;
+  }
+  const json j = {{"format", kBaselineFormat}, {"profile", baseline.profile}, {"entries", entries}};
+  WriteFileAtomic(path, j.dump(2) + "\n");
+}
+
+std::map<std::string, json> CollectMetrics(const RegressProfile& profile, const fs::path& run_dir) {
+  std::map<std::string, json> out;
+  const Catalogue catalogue = DefaultCatalogue();
+  for (const RegressStep& step : profile.steps) {
+    const fs::path artifact = run_dir / step.artifact;
+    std::error_code ec;
+    if (fs::is_directory(artifact, ec)) {
+      const fs::path manifest = artifact / "manifest.json";
+      if (fs::exists(manifest)) {
+        Flatten(ReadJsonFile(manifest.string()).value("metrics", json::object()), step.name, &out);
+      }
+      if (fs::exists(artifact / "report.json")) {
+        Flatten(ReadJsonFile((artifact / "report.json").string()), step.name + "/report", &out);
+      }
+      if (fs::exists(artifact / "program.json")) {
+        out[step.name + "/program.json#sha256"] = Sha256OfFile(artifact / "program.json");
+      }
+    } else if (fs::is_regular_file(artifact, ec) && artifact.extension() == ".json") {
+      const Scene scene = ReadScene(artifact.string(), catalogue);
+      if (!step.truth.empty() && fs::exists(run_dir / step.truth)) {
+        const Scene truth = ReadScene((run_dir / step.truth).string(), catalogue);
+        SceneMetrics(scene, &truth, step.name, &out);
+      } else {
+        SceneMetrics(scene, nullptr, step.name, &out);
+      }
+    }
+  }
+  return out;
+}
+
+void Compare(const Baseline& baseline, const std::map<std::string, json>& now, bool strict_digests,
+             bool report_new, RegressSummary* summary_out) {
+  RegressSummary& summary = *summary_out;
+  for (const auto& [key, e] : baseline.entries) {
+    RegressRow row;
+    row.key = key;
+    row.baseline = Format(e.value);
+    ++summary.compared;
+    const auto it = now.find(key);
+    if (it == now.end()) {
+      row.now = "-";
+      row.change = "missing";
+      row.failed = true;
+    } else if (e.value.is_number() && it->second.is_number()) {
+      const double b = e.value.get<double>(), n = it->second.get<double>();
+      const double allowed = std::max(e.abs, e.rel * std::abs(b));
+      row.now = Format(it->second);
+      char buf[64];
+      if (b != 0.0) {
+        std::snprintf(buf, sizeof(buf), "%+.1f %%", 100.0 * (n - b) / std::abs(b));
+      } else {
+        std::snprintf(buf, sizeof(buf), "%+.3g", n - b);
+      }
+      row.change = buf;
+      std::snprintf(buf, sizeof(buf), "%.3g", allowed);
+      row.tolerance = buf;
+      row.failed = !(std::abs(n - b) <= allowed);
+    } else {
+      row.now = Format(it->second);
+      const bool same = it->second == e.value;
+      row.change = same ? "" : "changed";
+      row.tolerance = e.digest ? (strict_digests ? "equal" : "reported") : "equal";
+      row.failed = !same && (!e.digest || strict_digests);
+    }
+    summary.failed += row.failed ? 1 : 0;
+    summary.rows.push_back(row);
+  }
+  for (const auto& [key, v] : now) {
+    if (!baseline.entries.count(key) && report_new) {
+      summary.rows.push_back({key, "-", Format(v), "new", "", false});
+    }
+  }
+  std::stable_sort(summary.rows.begin(), summary.rows.end(),
+                   [](const RegressRow& a, const RegressRow& b) { return a.failed > b.failed; });
+}
+
+RegressSummary RunRegress(const RegressOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw Error("regress: " + error);
+  const auto start = std::chrono::steady_clock::now();
+  Baseline baseline;
+  const bool have_baseline = fs::exists(options.baseline);
+  if (have_baseline) {
+    baseline = ReadBaseline(options.baseline.string());
+    Require(baseline.profile == options.profile, options.baseline.string(),
+            "is a " + baseline.profile + " baseline; run with --profile " + baseline.profile);
+  } else {
+    Require(options.update, options.baseline.string(),
+            "no such baseline (create it with --update)");
+  }
+  const RegressProfile profile = PinnedProfile(options.profile);
+  // A fresh run directory: stages refuse to overwrite, and stale outputs must not be compared.
+  std::error_code ec;
+  fs::remove_all(options.work_dir, ec);
+  fs::create_directories(options.work_dir / "logs", ec);
+  if (ec) throw Error(options.work_dir.string() + ": " + ec.message());
+  const fs::path run_dir = fs::absolute(options.work_dir);
+
+  RegressSummary summary;
+  Progress progress("regress", static_cast<std::int64_t>(profile.steps.size()));
+  for (std::size_t i = 0; i < profile.steps.size(); ++i) {
+    const RegressStep& step = profile.steps[i];
+    const fs::path exe = options.bin_dir / ("bodyspace-" + step.stage);
+    if (!fs::exists(exe)) {
+      throw Error("regress: step " + step.name + ": " + exe.string() + " is not built");
+    }
+    std::vector<std::string> args;
+    for (std::string a : step.args) {
+      const std::size_t at = a.find("{out}");
+      if (at != std::string::npos) a.replace(at, 5, run_dir.string());
+      args.push_back(a);
+    }
+    std::string log_name = step.name;
+    std::replace(log_name.begin(), log_name.end(), '/', '_');
+    const fs::path log = run_dir / "logs" / (log_name + ".log");
+    const int status = RunStage(exe, args, log);
+    if (status != 0) {
+      throw Error("regress: step " + step.name + " exited " + std::to_string(status) + ": " +
+                  LastLine(log) + " (log: " + log.string() + ")");
+    }
+    ++summary.steps_run;
+    progress.Update(static_cast<std::int64_t>(i + 1), step.name);
+  }
+  progress.Finish();
+  const std::map<std::string, json> now = CollectMetrics(profile, run_dir);
+
+  if (options.update) {
+    Baseline fresh;
+    fresh.profile = options.profile;
+    for (const auto& [k, v] : now) {
+      BaselineEntry e;
+      e.value = v;
+      if (k.find("#sha256") != std::string::npos) {
+        e.digest = true;
+      } else if (v.is_number_integer() || v.is_number_unsigned()) {
+        // Counts (neurons, edges, detections) move by a few between CPUs.
+        e.rel = 0.05;
+      } else if (v.is_number()) {
+        e.rel = 0.25;
+        e.abs = 1e-6;
+      }
+      // Keep hand-tuned tolerances of entries that stay.
+      if (auto it = baseline.entries.find(k); it != baseline.entries.end()) {
+        e.abs = it->second.abs;
+        e.rel = it->second.rel;
+      }
+      fresh.entries[k] = e;
+    }
+    WriteBaseline(options.baseline.string(), fresh);
+    summary.updated = true;
+  }
+
+  Compare(baseline, now, options.strict_digests, have_baseline, &summary);
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+std::string RegressSummary::BriefReport() const {
+  std::ostringstream s;
+  s << (Ok() ? "ok" : "REGRESSED") << ": " << failed << " of " << compared
+    << " baseline values moved beyond their tolerance (" << steps_run << " steps, "
+    << static_cast<int>(std::round(seconds)) << " s)" << (updated ? "; baseline rewritten" : "");
+  return s.str();
+}
+
+std::string RegressSummary::FullReport() const {
+  std::ostringstream s;
+  char line[512];
+  std::snprintf(line, sizeof(line), "  %-58s %14s %14s %10s %10s\n", "metric", "baseline", "now",
+                "change", "tolerance");
+  s << line;
+  for (const RegressRow& r : rows) {
+    if (!r.failed && r.change.empty()) continue;  // unchanged: not worth a line
+    std::snprintf(line, sizeof(line), "%c %-58s %14s %14s %10s %10s\n", r.failed ? '!' : ' ',
+                  r.key.substr(0, 58).c_str(), r.baseline.substr(0, 14).c_str(),
+                  r.now.substr(0, 14).c_str(), r.change.c_str(), r.tolerance.c_str());
+    s << line;
+  }
+  s << BriefReport() << "\n";
+  return s.str();
+}
+
+}  // namespace bodyspace::io

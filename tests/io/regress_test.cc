@@ -1,0 +1,165 @@
+#include "io/regress.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "io/atomic_file.h"
+#include "io/error.h"
+#include "io/manifest.h"
+#include "tests/io/test_dir.h"
+
+namespace bodyspace::io {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using testing::TestDir;
+
+TEST(Regress, PinnedProfilesCoverThePipelineForEveryArm) {
+  const RegressProfile quick = PinnedProfile("quick");
+  std::set<std::string> stages;
+  for (const auto& s : quick.steps) stages.insert(s.stage);
+  for (const char* stage :
+       {"babble", "train-body", "train-space", "scene", "render", "perceive", "plan", "sim"}) {
+    EXPECT_TRUE(stages.count(stage)) << stage;
+  }
+  int babbles = 0;
+  for (const auto& s : quick.steps) babbles += s.stage == "babble";
+  EXPECT_EQ(babbles, 2);  // both arms of the reference cell
+  EXPECT_GT(PinnedProfile("full").steps.size(), quick.steps.size());
+  EXPECT_THROW(PinnedProfile("slow"), Error);
+}
+
+TEST(Regress, MetricsComeFromManifestsReportsAndScenesWithoutTimings) {
+  TestDir dir;
+  RegressProfile p;
+  p.name = "quick";
+  p.steps = {{"train-body/tx90l", "train-body", {}, "model", ""},
+             {"perceive/scattered", "perceive", {}, "detected.json", "truth.json"}};
+  {
+    ArtifactWriter w(dir.path() / "model", "body-model", false);
+    WriteFileAtomic(w.PathFor("report.json"), R"({"verdict": "ok"})");
+    w.manifest().metrics = {{"test", {{"rmse_mm", 0.4}}},
+                            {"epochs", 120},
+                            {"seconds_per_epoch", 1.5},
+                            {"training_time_s", 300.0},
+                            {"curve", json::array({1, 2, 3, 4, 5, 6, 7, 8, 9, 10})}};
+    w.Commit();
+  }
+  const std::string truth = R"({"format": "bodyspace.scene/1", "frame": "world", "objects": [
+      {"id": "fuse1", "kind": "fuse-14x51", "position": [0.1, 0.1, 0.0], "yaw": 0.0},
+      {"id": "fuse2", "kind": "fuse-14x51", "position": [0.3, 0.1, 0.0], "yaw": 0.0}]})";
+  const std::string detected = R"({"format": "bodyspace.scene/1", "frame": "world", "objects": [
+      {"id": "d1", "kind": "fuse-14x51", "position": [0.101, 0.1, 0.0], "yaw": 0.0,
+       "confidence": 0.9}]})";
+  WriteFileAtomic(dir.path() / "truth.json", truth);
+  WriteFileAtomic(dir.path() / "detected.json", detected);
+  const auto m = CollectMetrics(p, dir.path());
+  EXPECT_DOUBLE_EQ(m.at("train-body/tx90l.test.rmse_mm").get<double>(), 0.4);
+  EXPECT_EQ(m.at("train-body/tx90l.epochs"), 120);
+  EXPECT_EQ(m.at("train-body/tx90l/report.verdict"), "ok");
+  EXPECT_FALSE(m.count("train-body/tx90l.seconds_per_epoch"));
+  EXPECT_FALSE(m.count("train-body/tx90l.training_time_s"));
+  EXPECT_FALSE(m.count("train-body/tx90l.curve[0]"));
+  EXPECT_EQ(m.at("perceive/scattered.matched"), 1);
+  EXPECT_EQ(m.at("perceive/scattered.missed"), 1);
+  EXPECT_EQ(m.at("perceive/scattered.kind_correct"), 1);
+  EXPECT_NEAR(m.at("perceive/scattered.position_error_median_mm").get<double>(), 1.0, 1e-6);
+}
+
+TEST(Regress, ValuesBeyondTheirToleranceFailAndDigestsAreOnlyReported) {
+  Baseline b;
+  b.profile = "quick";
+  b.entries["a.rmse_mm"] = {0.40, 0.0, 0.25, false};
+  b.entries["a.neurons"] = {480, 0.0, 0.05, false};
+  b.entries["sim/verdict"] = {"ok", 0.0, 0.0, false};
+  b.entries["plan/program.json#sha256"] = {"abc", 0.0, 0.0, true};
+  b.entries["gone"] = {1, 0.0, 0.0, false};
+  std::map<std::string, json> now = {{"a.rmse_mm", 0.55},
+                                     {"a.neurons", 470},
+                                     {"sim/verdict", "ok"},
+                                     {"plan/program.json#sha256", "abd"},
+                                     {"brand.new", 3}};
+  RegressSummary s;
+  Compare(b, now, false, true, &s);
+  EXPECT_EQ(s.compared, 5);
+  EXPECT_EQ(s.failed, 2);  // rmse moved 37 % (tolerance 25 %), and "gone" is missing
+  EXPECT_TRUE(s.rows.at(0).failed && s.rows.at(1).failed);
+  bool saw_new = false;
+  for (const auto& r : s.rows) {
+    if (r.key == "a.neurons") {
+      EXPECT_FALSE(r.failed);
+    }
+    if (r.key == "plan/program.json#sha256") {
+      EXPECT_EQ(r.change, "changed");
+    }
+    if (r.key == "brand.new") saw_new = r.change == "new";
+  }
+  EXPECT_TRUE(saw_new);
+  EXPECT_NE(s.FullReport().find("REGRESSED"), std::string::npos);
+  RegressSummary strict;
+  Compare(b, now, true, true, &strict);
+  EXPECT_EQ(strict.failed, 3);
+  now["sim/verdict"] = "collision";
+  RegressSummary verdict;
+  Compare(b, now, false, true, &verdict);
+  EXPECT_EQ(verdict.failed, 3);
+}
+
+TEST(Regress, BaselineRoundTripsAndBadFilesFailClearly) {
+  TestDir dir;
+  Baseline b;
+  b.profile = "full";
+  b.entries["x"] = {1.5, 0.01, 0.1, false};
+  b.entries["d"] = {"ff", 0.0, 0.0, true};
+  WriteBaseline(dir / "b.json", b);
+  const Baseline r = ReadBaseline(dir / "b.json");
+  EXPECT_EQ(r.profile, "full");
+  EXPECT_DOUBLE_EQ(r.entries.at("x").rel, 0.1);
+  EXPECT_TRUE(r.entries.at("d").digest);
+  auto fails = [&](const std::string& text, const std::string& needle) {
+    WriteFileAtomic(dir / "bad.json", text);
+    try {
+      ReadBaseline(dir / "bad.json");
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  fails(R"({"format": "other/1", "profile": "quick", "entries": {}})", "bad.json");
+  fails(R"({"format": "bodyspace.regress-baseline/1", "profile": "slow", "entries": {}})",
+        "profile");
+  fails(R"({"format": "bodyspace.regress-baseline/1", "profile": "quick",
+            "entries": {"k": {"value": 1, "rel": -1}}})",
+        "entries.k");
+  fails(R"({"format": "bodyspace.regress-baseline/1", "profile": "quick",
+            "entries": {"k": {"tolerance": 1}}})",
+        "value");
+}
+
+TEST(Regress, AMissingStageOrBaselineIsAClearError) {
+  TestDir dir;
+  RegressOptions o;
+  o.baseline = dir.path() / "none.json";
+  o.work_dir = dir.path() / "run";
+  o.bin_dir = dir.path() / "bin";
+  try {
+    RunRegress(o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--update"), std::string::npos) << e.what();
+  }
+  o.update = true;
+  try {
+    RunRegress(o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is not built"), std::string::npos) << e.what();
+  }
+  std::string why;
+  o.profile = "slow";
+  EXPECT_FALSE(o.IsValid(&why));
+}
+
+}  // namespace
+}  // namespace bodyspace::io
