@@ -21,7 +21,8 @@ BodyEvaluator::BodyEvaluator(const learn::BodyModel& model) {
     l.tanh = i + 1 < mlp.num_layers();
     layers_.push_back(std::move(l));
   }
-  // Fold x_n = (q - offset) / scale into the first layer: W x_n + b = (W / scale) q + b - W off/scale.
+  // Fold x_n = (q - offset) / scale into the first layer: W x_n + b = (W / scale) q + b - W
+  // off/scale.
   Layer& first = layers_.front();
   const Eigen::VectorXd inv_scale = model.input_scale().cwiseInverse();
   first.b -= first.w * (model.input_offset().cwiseProduct(inv_scale));

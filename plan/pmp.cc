@@ -23,7 +23,8 @@ bool PmpOptions::IsValid(std::string* error) const {
   if (tbg_steps < 1) return fail("tbg_steps: must be >= 1");
   if (max_settle_steps < 0) return fail("max_settle_steps: must be >= 0");
   if (!(converged > 0.0)) return fail("converged: must be > 0 m");
-  if (!(max_joint_step > 0.0 && max_joint_step <= 0.5)) return fail("max_joint_step: must be in (0, 0.5] rad");
+  if (!(max_joint_step > 0.0 && max_joint_step <= 0.5))
+    return fail("max_joint_step: must be in (0, 0.5] rad");
   if (max_feedback_rounds < 0) return fail("max_feedback_rounds: must be >= 0");
   if (!(feedback_tolerance > 0.0)) return fail("feedback_tolerance: must be > 0 m");
   if (!(reach_tolerance > 0.0)) return fail("reach_tolerance: must be > 0 m");
@@ -34,9 +35,12 @@ bool PmpOptions::IsValid(std::string* error) const {
 
 const char* ToString(ReachStatus status) {
   switch (status) {
-    case ReachStatus::kReached: return "reached";
-    case ReachStatus::kUnreachable: return "unreachable";
-    case ReachStatus::kInvalid: return "invalid";
+    case ReachStatus::kReached:
+      return "reached";
+    case ReachStatus::kUnreachable:
+      return "unreachable";
+    case ReachStatus::kInvalid:
+      return "invalid";
   }
   return "unknown";
 }
@@ -198,8 +202,8 @@ ReachResult PmpReacher::Reach(const ReachProblem& problem, const TcpSensor* sens
   for (int round = 0; model_reaches && round < options_.max_feedback_rounds; ++round) {
     const Eigen::Vector3d tcp_error = problem.target - reading.tcp;
     const Eigen::Vector3d flange_error = flange_goal - reading.flange;
-    const bool axis_ok = !vertical || AxisFromVertical(reading.tcp, reading.flange) <
-                                          0.25 * options_.axis_tolerance;
+    const bool axis_ok =
+        !vertical || AxisFromVertical(reading.tcp, reading.flange) < 0.25 * options_.axis_tolerance;
     if (tcp_error.norm() < options_.feedback_tolerance && axis_ok) break;
     // A correction that no longer helps (the goal at the edge of the joint ranges) ends it.
     if (tcp_error.norm() > 0.9 * last_miss && tcp_error.norm() < options_.reach_tolerance &&
