@@ -6,7 +6,7 @@ ifeq ($(CI),true)
   CMAKE_ARGS += -DBODYSPACE_WERROR=ON
 endif
 
-.PHONY: all deps configure build test demo bench clean format
+.PHONY: all deps configure build test demo bench cli-doc clean format
 
 all: build
 
@@ -31,6 +31,9 @@ demo: build
 bench: build
 	@cmake --build $(BUILD_DIR) -j $(JOBS) --target benchmarks
 	@echo "benchmarks built in $(BUILD_DIR)/bin (bodyspace-bench-*)"
+
+cli-doc: build
+	@.ci/cli-doc $(BUILD_DIR) --write notebooks_docs/cli.md
 
 format:
 	@git ls-files '*.h' '*.cc' | xargs clang-format -i

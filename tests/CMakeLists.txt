@@ -47,3 +47,9 @@ if(TARGET bodyspace-bench-body-model)
     add_dependencies(bodyspace-bench-body-model bodyspace-bench-body-model-ceres)
   endif()
 endif()
+
+# notebooks_docs/cli.md is generated from the stages' --help (`make cli-doc`); this fails when
+# a stage's flags changed and the reference was not regenerated.
+add_test(NAME Docs.CliReferenceIsCurrent
+         COMMAND ${PROJECT_SOURCE_DIR}/.ci/cli-doc ${CMAKE_BINARY_DIR} --check
+                 ${PROJECT_SOURCE_DIR}/notebooks_docs/cli.md)
