@@ -21,17 +21,14 @@
 #include "hw/world.h"
 #include "io/atomic_file.h"
 #include "plan/verified_planning.h"
+#include "tests/bench/bench_stats.h"
 #include "tests/plan/plan_fixture.h"
 
 using namespace bodyspace;
 
 namespace {
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::clamp(p, 0.0, 1.0) * (v.size() - 1))];
-}
+using bench::Percentile;
 
 int ReachableMaximum(const hw::Cell& cell, const io::Scene& scene) {
   const io::Catalogue& cat = cell.catalogue();

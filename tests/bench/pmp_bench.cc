@@ -5,8 +5,8 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -14,26 +14,20 @@
 #include "hw/reachability.h"
 #include "io/atomic_file.h"
 #include "plan/pmp.h"
+#include "tests/bench/bench_stats.h"
 
 using namespace bodyspace;
 
 namespace {
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::clamp(p, 0.0, 1.0) * (v.size() - 1))];
-}
-nlohmann::json Distribution(const std::vector<double>& v, double scale) {
-  return {{"median", Percentile(v, 0.5) * scale}, {"p99", Percentile(v, 0.99) * scale},
-          {"max", Percentile(v, 1.0) * scale}, {"count", v.size()}};
-}
-}  // namespace
+using bench::Distribution;
+using bench::Percentile;
 
 double ThreadCpuSeconds() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
+}  // namespace
 
 int main(int argc, char** argv) {
   std::string models, out = "pmp_bench.json", cell_path = io::ReferenceCellPath();
@@ -113,7 +107,8 @@ int main(int argc, char** argv) {
           {"closed_loop_axis_deg", Distribution(axis_err, 180.0 / M_PI)},
           {"ms_per_reach_closed_loop", ms},
           {"cpu_ms_per_reachable_target", reachable ? 1e3 * reachable_cpu / reachable : NAN},
-          {"cpu_ms_per_unreachable_target", unreachable ? 1e3 * unreachable_cpu / unreachable : NAN},
+          {"cpu_ms_per_unreachable_target",
+           unreachable ? 1e3 * unreachable_cpu / unreachable : NAN},
           {"wall_ms_per_reach_closed_loop", 1e3 * seconds / targets},
           {"mean_relaxation_steps", steps / targets},
           {"mean_feedback_rounds", rounds / targets}};

@@ -1,5 +1,7 @@
 // Nothing downstream may assume two arms: a cell with a third arm on the far side of the tray
 // babbles and generates layouts like the reference cell.
+#include "tests/hw/three_arm_cell.h"
+
 #include <gtest/gtest.h>
 
 #include "datasets/babbler.h"
@@ -14,19 +16,7 @@ namespace {
 class ThreeArmCell : public ::testing::Test {
  protected:
   void SetUp() override {
-    nlohmann::json j = io::ReadJsonFile(io::ReferenceCellPath());
-    const std::string data = io::DataDirectory() + "/reference_cell/";
-    for (auto& arm : j["arms"]) arm["urdf"] = data + arm["urdf"].get<std::string>();
-    // A second TX90L beyond the tray's +x edge, turned to face it; j1 = 0 points at the tray.
-    nlohmann::json third = j["arms"][1];
-    third["name"] = "tx90l_far";
-    third["base"] = {{"position", {1.25, 0.10, -0.341}}, {"yaw", M_PI}};
-    third["working_range"]["lower"][0] = -0.9;
-    third["working_range"]["upper"][0] = 0.9;
-    third["home"] = {0.0, 0.3, 1.33, 0.0, 1.49, 0.0};
-    j["arms"].push_back(third);
-    io::WriteFileAtomic(dir_ / "cell.json", j.dump(2));
-    cell_ = std::make_unique<hw::Cell>(hw::Cell::Load(dir_ / "cell.json"));
+    cell_ = std::make_unique<hw::Cell>(testing::LoadThreeArmCell(dir_.path() / "cell.json"));
   }
   testing::TestDir dir_;
   std::unique_ptr<hw::Cell> cell_;

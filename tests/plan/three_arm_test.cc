@@ -6,27 +6,17 @@
 #include "io/atomic_file.h"
 #include "io/json_fields.h"
 #include "plan/verified_planning.h"
+#include "tests/hw/three_arm_cell.h"
 #include "tests/plan/plan_fixture.h"
 
 namespace bodyspace::plan {
 namespace {
 
-// The three-arm cell of tests/datasets/three_arm_cell_test.cc, written next to the model cache.
+// Written next to the model cache, which keys the third arm's models by where it stands.
 hw::Cell ThreeArmCell() {
-  nlohmann::json j = io::ReadJsonFile(io::ReferenceCellPath());
-  const std::string data = io::DataDirectory() + "/reference_cell/";
-  for (auto& arm : j["arms"]) arm["urdf"] = data + arm["urdf"].get<std::string>();
-  nlohmann::json third = j["arms"][1];
-  third["name"] = "tx90l_far";
-  third["base"] = {{"position", {1.25, 0.10, -0.341}}, {"yaw", M_PI}};
-  third["working_range"]["lower"][0] = -0.9;
-  third["working_range"]["upper"][0] = 0.9;
-  third["home"] = {0.0, 0.3, 1.33, 0.0, 1.49, 0.0};
-  j["arms"].push_back(third);
   const auto dir = testing::ModelCacheDir();
   std::filesystem::create_directories(dir);
-  io::WriteFileAtomic(dir / "three_arm_cell.json", j.dump(2));
-  return hw::Cell::Load((dir / "three_arm_cell.json").string());
+  return bodyspace::testing::LoadThreeArmCell(dir / "three_arm_cell.json");
 }
 
 TEST(ThreeArmCell, EveryArmPlansAndTheProgramPasses) {
