@@ -7,18 +7,25 @@
 #include <random>
 #include <sstream>
 
+#include "hw/world.h"
 #include "io/error.h"
 
 namespace bodyspace::datasets {
 
 const char* ToString(LayoutKind kind) {
   switch (kind) {
-    case LayoutKind::kStructured: return "structured";
-    case LayoutKind::kScattered: return "scattered";
-    case LayoutKind::kRedundant: return "redundant";
-    case LayoutKind::kCooperation: return "cooperation";
-    case LayoutKind::kTwoTypes: return "two-types";
-    case LayoutKind::kRandom: return "random";
+    case LayoutKind::kStructured:
+      return "structured";
+    case LayoutKind::kScattered:
+      return "scattered";
+    case LayoutKind::kRedundant:
+      return "redundant";
+    case LayoutKind::kCooperation:
+      return "cooperation";
+    case LayoutKind::kTwoTypes:
+      return "two-types";
+    case LayoutKind::kRandom:
+      return "random";
   }
   return "unknown";
 }
@@ -62,7 +69,8 @@ std::string SceneSummary::BriefReport() const {
   std::ostringstream s;
   s.precision(3);
   if (!success) return "scene: failed: " + message;
-  s << "scene: " << objects << " objects placed (" << attempts << " draws) in " << wall_time << " s";
+  s << "scene: " << objects << " objects placed (" << attempts << " draws) in " << wall_time
+    << " s";
   return s.str();
 }
 
@@ -72,22 +80,27 @@ Eigen::Vector3d GraspPoint(const io::SceneObject& part, const io::ObjectKind& ki
 
 Eigen::Vector3d InsertionPoint(const io::HoleInWorld& hole, const io::ObjectKind& part_kind) {
   // The inserted part stands on the hole's floor; the gripper holds it where it grasped it.
-  return hole.top + Eigen::Vector3d(0, 0, -hole.depth + part_kind.height - part_kind.grasp_below_top);
+  return hole.top +
+         Eigen::Vector3d(0, 0, -hole.depth + part_kind.height - part_kind.grasp_below_top);
 }
 
 ObjectReach ReachOf(const hw::Cell& cell, const io::SceneObject& object,
                     const hw::TopDownIkOptions& ik) {
+  auto reaches = [&](const hw::Arm& arm, const Eigen::Vector3d& p) {
+    return hw::SolveTopDownIk(arm, p, ik).success &&
+           hw::SolveTopDownIk(arm, p + Eigen::Vector3d(0, 0, hw::kMinApproachHeight), ik).success;
+  };
   ObjectReach reach;
   const io::ObjectKind& kind = cell.catalogue().Get(object.kind);
   for (const hw::Arm& arm : cell.arms()) {
     if (!kind.IsStand()) {
-      if (hw::SolveTopDownIk(arm, GraspPoint(object, kind), ik).success) reach.arms.push_back(arm.name());
+      if (reaches(arm, GraspPoint(object, kind))) reach.arms.push_back(arm.name());
       continue;
     }
     const io::ObjectKind& part = cell.catalogue().Get(kind.accepts);
     int reached = 0;
     const auto holes = io::HolesOf(object, kind);
-    for (const auto& h : holes) reached += hw::SolveTopDownIk(arm, InsertionPoint(h, part), ik).success;
+    for (const auto& h : holes) reached += reaches(arm, InsertionPoint(h, part));
     if (reached == static_cast<int>(holes.size())) {
       reach.arms.push_back(arm.name());
     } else if (reached > 0) {
@@ -98,7 +111,6 @@ ObjectReach ReachOf(const hw::Cell& cell, const io::SceneObject& object,
 }
 
 namespace {
-
 
 // What a placed object must satisfy, given its reach.
 using ReachRule = std::function<bool(const ObjectReach&)>;
@@ -145,7 +157,8 @@ class Placer {
       if (!InsideTray(o, kind)) continue;
       bool free = true;
       for (const auto& other : scene->objects) {
-        if (io::FootprintsOverlap(o, kind, other, cell_.catalogue().Get(other.kind), options_.min_gap)) {
+        if (io::FootprintsOverlap(o, kind, other, cell_.catalogue().Get(other.kind),
+                                  options_.min_gap)) {
           free = false;
           break;
         }
@@ -165,7 +178,8 @@ class Placer {
     std::vector<Eigen::Vector2d> corners;
     if (kind.shape == io::ShapeKind::kCylinder) {
       const double r = 0.5 * kind.diameter;
-      corners = {{o.position.x() - r, o.position.y() - r}, {o.position.x() + r, o.position.y() + r}};
+      corners = {{o.position.x() - r, o.position.y() - r},
+                 {o.position.x() + r, o.position.y() + r}};
     } else {
       const Eigen::Rotation2Dd rot(o.yaw);
       for (int sx : {-1, 1}) {
@@ -236,7 +250,8 @@ std::vector<Request> Requests(const hw::Cell& cell, const SceneOptions& o) {
       if (stand_arm.empty()) stand_arm = by_y.front().name();
       cell.arm(fuse_arm);
       cell.arm(stand_arm);
-      if (fuse_arm == stand_arm) throw Error("cooperation: the fuse arm and the stand arm must differ");
+      if (fuse_arm == stand_arm)
+        throw Error("cooperation: the fuse arm and the stand arm must differ");
       add(stands[0]->name, 1, OnlyArm(stand_arm));
       add(stands[0]->accepts, static_cast<int>(stands[0]->holes.size()), OnlyArm(fuse_arm));
       break;
@@ -286,8 +301,8 @@ SceneSummary GenerateScene(const hw::Cell& cell, const SceneOptions& options, io
     bool complete = true;
     for (const Request& r : requests) {
       const bool stand = cell.catalogue().Get(r.kind).IsStand();
-      const std::string id = stand ? "stand" + std::to_string(++stand_count)
-                                   : "fuse" + std::to_string(++fuse_count);
+      const std::string id =
+          stand ? "stand" + std::to_string(++stand_count) : "fuse" + std::to_string(++fuse_count);
       if (!placer.Place(r, id, &s, per_object, &summary.attempts)) {
         complete = false;
         summary.message = "could not place " + id + " (" + r.kind + ")";
@@ -306,7 +321,8 @@ SceneSummary GenerateScene(const hw::Cell& cell, const SceneOptions& options, io
     summary.message = std::string("no ") + ToString(options.kind) + " layout found in " +
                       std::to_string(summary.attempts) + " draws (last: " + summary.message + ")";
   }
-  summary.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.wall_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }
 

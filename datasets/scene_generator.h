@@ -45,8 +45,10 @@ struct SceneOptions {
 };
 
 // Which arms reach an object: a fuse at its grasp point, a stand at every hole's insertion
-// point (the TCP when a fuse stands in the hole). A stand is reached by an arm only when all its
-// holes are; `partly` lists arms that reach some but not all.
+// point (the TCP when a fuse stands in the hole), each with a vertical gripper and also
+// hw::kMinApproachHeight above it (a fuse must be lifted out, and enter a hole from above its
+// opening). A stand is reached by an arm only when all its holes are; `partly` lists arms that
+// reach some but not all.
 struct ObjectReach {
   std::vector<std::string> arms;
   std::vector<std::string> partly;

@@ -19,6 +19,11 @@ namespace bodyspace::hw {
 Eigen::Vector3d GraspPointOf(const io::SceneObject& part, const io::ObjectKind& kind);
 // Where the TCP is when the part stands in `hole` on the hole's floor, held as it was grasped.
 Eigen::Vector3d InsertionPointOf(const io::HoleInWorld& hole, const io::ObjectKind& part_kind);
+// The lowest approach point over a grasp or an insertion point (m above it): a gripper comes
+// down vertically from there, a grasped fuse is lifted at least that high, and a fuse enters
+// a hole from there (its bottom then clears the opening). An object counts as reachable by an
+// arm only when the arm reaches both points with a vertical gripper.
+inline constexpr double kMinApproachHeight = 0.045;
 
 // Tolerances of the world's rules (cell.md: grasp within 2 mm and 3 deg, release into a hole
 // within 1.0 mm thanks to the 1.5 mm chamfer).

@@ -21,6 +21,11 @@ bool AssemblyPlannerOptions::IsValid(std::string* error) const {
   if (!(approach_height > 0.0 && approach_height <= 0.3)) {
     return fail("approach_height: must be in (0, 0.3] m, got " + std::to_string(approach_height));
   }
+  if (!(min_approach_height >= hw::kMinApproachHeight && min_approach_height <= approach_height)) {
+    return fail("min_approach_height: must be in [" + std::to_string(hw::kMinApproachHeight) +
+                " m (the pre-entry height), approach_height]");
+  }
+  if (!(approach_height_step > 0.0)) return fail("approach_height_step: must be > 0 m");
   if (!(gripper_time >= 0.2 && gripper_time <= 10.0)) {
     return fail("gripper_time: must be in [0.2, 10] s (the PG70 needs 0.2 s), got " +
                 std::to_string(gripper_time));

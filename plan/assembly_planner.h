@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "hw/trajectory_timing.h"
+#include "hw/world.h"
 #include "io/program.h"
 #include "learn/space_activity.h"
 #include "learn/space_empty_area.h"
@@ -39,6 +40,13 @@ struct AssemblyPlannerOptions {
   // are vertical over this; transits between approach points keep a held 51 mm fuse above
   // the tops of fuses standing in holes (66 mm above the tray).
   double approach_height = 0.10;
+  // Near the edge of an arm's reach a point can be reachable while the point 0.10 m above it
+  // is not (raising a vertical gripper shortens the horizontal reach): the approach then comes
+  // down from the highest of approach_height, approach_height - approach_height_step, ... down
+  // to min_approach_height that the arm reaches. The minimum keeps a held fuse's bottom above
+  // a hole's opening before it is lowered in (the planner's pre-entry height, 45 mm).
+  double min_approach_height = hw::kMinApproachHeight;
+  double approach_height_step = 0.02;
   double gripper_time = 0.5;  // s per grasp and per release (the PG70 needs about 0.2 s)
   // A part or hole farther than this from every neuron of an arm's space map lies outside
   // that arm's peripersonal space (m); PMP is not even asked.

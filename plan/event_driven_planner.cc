@@ -89,6 +89,7 @@ struct Placed {
 struct ReachEntry {
   bool ok = false;
   std::string why;
+  double height = 0.0;  // m, of the approach point `above` over the point
   ReachResult above, at;
 };
 
@@ -290,8 +291,19 @@ class Session {
   // 25 mm deep hole's opening, so that the simulator's capsule around the part (it reaches the
   // part's radius below its base) stays clear of the stand's top until the part is over the
   // hole within tolerance.
-  static constexpr double kPreEntry = 0.045;
+  static constexpr double kPreEntry = hw::kMinApproachHeight;
   static constexpr double kReleaseLift = 0.0005;  // m
+
+  // The approach heights to try, highest first.
+  std::vector<double> ApproachHeights() const {
+    std::vector<double> h;
+    for (double z = options_.approach_height; z > options_.min_approach_height + 1e-9;
+         z -= options_.approach_height_step) {
+      h.push_back(z);
+    }
+    h.push_back(options_.min_approach_height);
+    return h;
+  }
 
   // Whether the arm's space map represents `p` at all (its peripersonal space).
   bool InSpace(int a, const Eigen::Vector3d& p, double* distance = nullptr) const {
@@ -313,11 +325,18 @@ class Session {
     if (!InSpace(a, point, &d)) {
       e.why = "outside its space map (nearest neuron " + Mm(d) + " away)";
     } else {
-      const Eigen::Vector3d up(0, 0, options_.approach_height);
       std::string why;
-      auto above = Reach(a, space_.arm(a).home(), point + up, &why);
+      std::optional<ReachResult> above;
+      for (double h : ApproachHeights()) {
+        above = Reach(a, space_.arm(a).home(), point + Eigen::Vector3d(0, 0, h), &why);
+        if (above) {
+          e.height = h;
+          break;
+        }
+      }
       if (!above) {
-        e.why = "PMP does not reach above it: " + why;
+        e.why = "PMP does not reach above it (" + Mm(options_.min_approach_height) +
+                " up or more): " + why;
       } else {
         auto at = Descend(a, above->q, point, &why);
         if (!at) {
@@ -355,16 +374,20 @@ class Session {
     // Half a millimetre above the floor or the tray: the last correction may overshoot by
     // that much, and the part may press in by only contact_tolerance (0.5 mm).
     const Eigen::Vector3d tcp_target = target - offset + Eigen::Vector3d(0, 0, kReleaseLift);
-    const Eigen::Vector3d up(0, 0, options_.approach_height);
     std::string w;
     // Straight up with the part (the descent's corrections reversed could press it into the
-    // tray), across, down.
-    auto lift = Reach(a, g.at.q, grasp + up, &w, true);
+    // tray) as high as the arm came down, across, down from the highest approach point the
+    // arm reaches over the target.
+    auto lift = Reach(a, g.at.q, grasp + Eigen::Vector3d(0, 0, g.height), &w, true);
     if (!lift) {
       *why = "PMP does not lift the part: " + w;
       return std::nullopt;
     }
-    auto above = Reach(a, lift->q, tcp_target + up, &w);
+    std::optional<ReachResult> above;
+    for (double h : ApproachHeights()) {
+      above = Reach(a, lift->q, tcp_target + Eigen::Vector3d(0, 0, h), &w);
+      if (above) break;
+    }
     if (!above) {
       *why = "PMP does not reach above the target: " + w;
       return std::nullopt;
@@ -660,31 +683,44 @@ class Session {
     Part& p = parts_[i];
     const std::vector<learn::ObjectFootprint> footprints =
         learn::FootprintsOf(CurrentScene(&p), space_.cell().catalogue());
+    const learn::SpaceMap& map = space_.models(a).map;
     for (int b = 0; b < space_.num_arms(); ++b) {
       if (b == a || problem_.Excluded(Name(b), p.id)) continue;
       std::vector<int> fallback;
-      if (Holes(b, p, &fallback).empty() && fallback.empty()) continue;
-      // The empty area of the shared workspace; a place the other arm's body model does not
-      // reach after all is struck off and the next emptiest one tried.
-      std::vector<int> candidates = shared_[a][b].neurons;
+      std::vector<int> holes = Holes(b, p, &fallback);
+      if (holes.empty()) holes = fallback;
+      if (holes.empty()) continue;
+      // The empty area of the shared workspace (the paper's criterion: no object within the
+      // gripper's width, here also a footprint clearance). The paper's emptiest neuron lies on
+      // the region's rim, where the other arm's reach ends; of the admissible neurons this takes
+      // the one nearest the hole the other arm is to fill, which it then surely reaches (and
+      // soonest). A place its body model does not reach after all is struck off.
+      const Eigen::Vector2d goal = holes_[holes.front()].geometry.top.head<2>();
+      std::vector<int> order = shared_[a][b].neurons;
+      std::sort(order.begin(), order.end(), [&](int x, int y) {
+        const double dx = (map.weight(x).head<2>() - goal).norm();
+        const double dy = (map.weight(y).head<2>() - goal).norm();
+        return dx != dy ? dx < dy : x < y;
+      });
+      const io::TrayDescription& tray = space_.cell().tray();
+      const double edge = 0.5 * p.kind->diameter + 0.01;
       std::optional<Cycle> c;
-      for (int attempt = 0; attempt < 8 && !c && !candidates.empty(); ++attempt) {
+      int tries = 0;
+      bool admissible = false;
+      for (int n : order) {
+        if (c || tries >= kRelocationTries) break;
         const learn::EmptyArea area =
-            learn::FindEmptyArea(space_.models(a).map, candidates, footprints, options_.empty_area);
-        if (!area.found()) {
-          p.last_failure = "no empty area shared with " + Name(b) + ": " + area.message;
-          break;
-        }
-        candidates.erase(std::find(candidates.begin(), candidates.end(), area.neuron));
+            learn::FindEmptyArea(map, std::vector<int>{n}, footprints, options_.empty_area);
+        if (!area.found()) continue;
         io::SceneObject spot;
         spot.position = Eigen::Vector3d(area.position.x(), area.position.y(), 0.0);
-        const Eigen::Vector3d put = hw::GraspPointOf(spot, *p.kind);
-        const io::TrayDescription& tray = space_.cell().tray();
-        const double edge = 0.5 * p.kind->diameter + 0.01;
         if ((spot.position.head<2>().array() < tray.min_xy.array() + edge).any() ||
             (spot.position.head<2>().array() > tray.max_xy.array() - edge).any()) {
           continue;
         }
+        admissible = true;
+        ++tries;
+        const Eigen::Vector3d put = hw::GraspPointOf(spot, *p.kind);
         if (!ReachPoint(b, put).ok) {
           p.last_failure = Name(b) + " would not reach the empty area: " + ReachPoint(b, put).why;
           continue;
@@ -694,11 +730,14 @@ class Session {
         c = PlanCycle(a, p, put, -1, &why, &part_side);
         if (!c) p.last_failure = "relocation: " + why;
       }
+      if (!admissible) p.last_failure = "no empty area shared with " + Name(b);
       if (!c) continue;
       return Choice{i, -1, b, score, std::move(*c)};
     }
     return std::nullopt;
   }
+  // Empty places tried per relocation (each costs a few internal simulations).
+  static constexpr int kRelocationTries = 12;
 
   bool DecideAndCommit(int a, PlanResult* result) {
     Decision decision;

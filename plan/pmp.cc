@@ -165,7 +165,14 @@ ReachResult PmpReacher::Reach(const ReachProblem& problem, const TcpSensor* sens
     result.message = "a vertical approach needs a body model that predicts the flange";
     return result;
   }
+  // A start outside the model's domain (a home beside the tray that babbling never visited)
+  // is first moved into it by a joint move; the path keeps the true start so that it can be
+  // executed from where the arm stands.
   Joints q = problem.start.cwiseMax(lower_).cwiseMin(upper_);
+  if (q != problem.start) {
+    result.joint_path.push_back(problem.start);
+    result.tcp_path.push_back(body_.Outputs(problem.start).head<3>());
+  }
   result.joint_path.push_back(q);
   result.tcp_path.push_back(body_.Outputs(q).head<3>());
   const Eigen::VectorXd goal = GoalOutputs(problem.target, problem);

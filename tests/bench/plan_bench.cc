@@ -4,7 +4,10 @@
 //  - layouts whose inserted parts equal the reachable maximum (floor >= 99 %); the maximum is
 //    judged with the TRUE kinematics: per fuse kind, min(fuses some arm reaches, free holes of
 //    that kind some arm reaches), counting a fuse that only one arm reaches and a hole only
-//    another reaches as placeable (relocation through the shared workspace);
+//    another reaches as placeable (relocation through the shared workspace). Reaching means a
+//    vertical gripper at the point and at the lowest approach point above it (the planner's
+//    minimum approach height, 45 mm: a fuse must be lifted out of the fingers' way and enter
+//    a hole from above its opening);
 //  - planning time (floor 1 s, aim 0.2 s for six fuses and two stands, one core), makespan,
 //    waits and relocations per kind.
 //   bodyspace-bench-plan [--models MODELS_DIR] [--layouts 200] [--out plan_bench.json]
@@ -30,7 +33,12 @@ namespace {
 
 using bench::Percentile;
 
-int ReachableMaximum(const hw::Cell& cell, const io::Scene& scene) {
+bool ArmReaches(const hw::Arm& arm, const Eigen::Vector3d& point, double approach) {
+  return hw::SolveTopDownIk(arm, point).success &&
+         hw::SolveTopDownIk(arm, point + Eigen::Vector3d(0, 0, approach)).success;
+}
+
+int ReachableMaximum(const hw::Cell& cell, const io::Scene& scene, double approach) {
   const io::Catalogue& cat = cell.catalogue();
   std::map<std::string, int> fuses, holes;
   for (const io::SceneObject& o : scene.objects) {
@@ -40,14 +48,19 @@ int ReachableMaximum(const hw::Cell& cell, const io::Scene& scene) {
       for (const io::HoleInWorld& h : io::HolesOf(o, k)) {
         if (h.filled) continue;
         for (const hw::Arm& arm : cell.arms()) {
-          if (hw::SolveTopDownIk(arm, hw::InsertionPointOf(h, part)).success) {
+          if (ArmReaches(arm, hw::InsertionPointOf(h, part), approach)) {
             ++holes[k.accepts];
             break;
           }
         }
       }
-    } else if (!datasets::ReachOf(cell, o).arms.empty()) {
-      ++fuses[o.kind];
+    } else {
+      for (const hw::Arm& arm : cell.arms()) {
+        if (ArmReaches(arm, hw::GraspPointOf(o, k), approach)) {
+          ++fuses[o.kind];
+          break;
+        }
+      }
     }
   }
   int total = 0;
@@ -88,7 +101,7 @@ int main(int argc, char** argv) {
       so.seed = 10000 + i;
       io::Scene scene;
       if (!datasets::GenerateScene(cell, so, &scene).success) continue;
-      const int maximum = ReachableMaximum(cell, scene);
+      const int maximum = ReachableMaximum(cell, scene, hw::kMinApproachHeight);
       const plan::VerifiedPlan v = plan::PlanAndVerify(space, scene);
       // An independent check of what would be written.
       const bool passes = v.verified && hw::Simulate(cell, scene, v.plan.program).ok();

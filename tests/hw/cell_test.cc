@@ -67,7 +67,7 @@ TEST(ReferenceCell, WorkingRangesAreThoseOfCellMd) {
   }
 }
 
-TEST(ReferenceCell, HomePosesAreReadyPosesOverTheArmsOwnSide) {
+TEST(ReferenceCell, HomePosesWaitBesideTheTrayOnTheArmsOwnSide) {
   const Cell& cell = Reference();
   for (const Arm& arm : cell.arms()) {
     SCOPED_TRACE(arm.name());
@@ -77,21 +77,18 @@ TEST(ReferenceCell, HomePosesAreReadyPosesOverTheArmsOwnSide) {
                  (home.array() < arm.work_upper().array() - Deg(1)))
                     .all());
     const RobotModel::EndPoints e = arm.EndPointsInWorld(home);
-    // TCP inside the babbling volume, about 0.25 m above the tray.
+    // Beside the tray (out of the other arm's way), 0.30 m up, on the arm's own side.
     EXPECT_GT(e.tcp.x(), cell.tray().min_xy.x());
     EXPECT_LT(e.tcp.x(), cell.tray().max_xy.x());
-    EXPECT_GT(e.tcp.y(), cell.tray().min_xy.y());
-    EXPECT_LT(e.tcp.y(), cell.tray().max_xy.y());
-    EXPECT_NEAR(e.tcp.z(), 0.25, 0.01);
+    EXPECT_NEAR(e.tcp.z(), 0.30, 0.01);
     EXPECT_LT(e.tcp.z(), cell.tray().max_height);
+    if (arm.name() == "rx130b") {
+      EXPECT_LT(e.tcp.y(), cell.tray().min_xy.y() - 0.2);
+    } else {
+      EXPECT_GT(e.tcp.y(), cell.tray().max_xy.y() + 0.1);
+    }
     // Gripper pointing down.
     EXPECT_LT(std::acos(-e.tool_axis.z()), Deg(0.1));
-    // On its own side, clear of the shared band y 0.03 .. 0.24.
-    if (arm.name() == "rx130b") {
-      EXPECT_LT(e.tcp.y(), 0.03 - 0.1);
-    } else {
-      EXPECT_GT(e.tcp.y(), 0.24 + 0.1);
-    }
     // Clear of the table and of itself.
     EXPECT_GT(TableClearance(arm, home), 0.2);
     const std::vector<Capsule> capsules = arm.CapsulesInWorld(home);
@@ -107,14 +104,38 @@ TEST(ReferenceCell, HomePosesAreReadyPosesOverTheArmsOwnSide) {
     ASSERT_TRUE(ik.success) << TopDownIkStatusName(ik.status);
     EXPECT_LT((ik.q.head<5>() - home.head<5>()).norm(), 1e-3);
   }
-  // Both arms at home stay well apart.
-  double closest = std::numeric_limits<double>::infinity();
-  for (const Capsule& a : cell.arm("rx130b").CapsulesInWorld(cell.arm("rx130b").home())) {
-    for (const Capsule& b : cell.arm("tx90l").CapsulesInWorld(cell.arm("tx90l").home())) {
-      closest = std::min(closest, CapsuleDistance(a, b));
+}
+
+// An arm waiting at home must never be in the way of the other: the planner serialises by
+// making one arm wait there, and an arm at home over the tray (the first homes) was hit by the
+// other's wrist reaching the far side. Every top-down pose of one arm over the tray, from the
+// tray surface up to above the approach height, keeps 0.15 m from the other at home.
+TEST(ReferenceCell, AnArmAtHomeIsClearOfTheOthersTopDownPosesOverTheTray) {
+  const Cell& cell = Reference();
+  const io::TrayDescription& tray = cell.tray();
+  for (const Arm& mover : cell.arms()) {
+    for (const Arm& idle : cell.arms()) {
+      if (&mover == &idle) continue;
+      SCOPED_TRACE(mover.name() + " moving, " + idle.name() + " at home");
+      const std::vector<Capsule> waiting = idle.CapsulesInWorld(idle.home());
+      double closest = std::numeric_limits<double>::infinity();
+      int poses = 0;
+      for (double x = tray.min_xy.x(); x <= tray.max_xy.x() + 1e-9; x += 0.05) {
+        for (double y = tray.min_xy.y(); y <= tray.max_xy.y() + 1e-9; y += 0.05) {
+          for (double z : {0.02, 0.10, 0.20, 0.30}) {
+            const TopDownIkResult ik = SolveTopDownIk(mover, Eigen::Vector3d(x, y, z));
+            if (!ik.success) continue;
+            ++poses;
+            for (const Capsule& a : mover.CapsulesInWorld(ik.q)) {
+              for (const Capsule& b : waiting) closest = std::min(closest, CapsuleDistance(a, b));
+            }
+          }
+        }
+      }
+      EXPECT_GT(poses, 200);
+      EXPECT_GT(closest, 0.15);
     }
   }
-  EXPECT_GT(closest, 0.2);
 }
 
 TEST(ReferenceCell, WorldFramePointsMatchTheBaseFrameKinematics) {
@@ -195,7 +216,7 @@ TEST(Cell, ThreeArmCellLoadsAndEveryArmWorks) {
   }
   // The third arm stands where the cell put it: its home TCP is east of the others'.
   EXPECT_GT(cell.arm("tx90l_east").TcpInWorld(tx.home()).x(), 0.4);
-  EXPECT_NEAR(cell.arm("tx90l_east").TcpInWorld(tx.home()).y(), -0.015, 1e-3);
+  EXPECT_NEAR(cell.arm("tx90l_east").TcpInWorld(tx.home()).y(), -0.045, 1e-3);
 }
 
 TEST(Cell, WorkingRangeBeyondTheUrdfLimitsIsRejected) {

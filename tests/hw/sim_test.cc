@@ -13,6 +13,7 @@
 #include "hw/sim_program_builder.h"
 #include "hw/sim_schedule.h"
 #include "hw/world.h"
+#include "io/cell.h"
 #include "io/error.h"
 
 namespace bodyspace::hw {
@@ -20,8 +21,22 @@ namespace {
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
+// The reference cell with the arms' homes over their own sides of the tray (TCP 0.25 m up at
+// (0.12, -0.15) and (0.12, 0.36)), where the collision programs below were timed: both arms
+// reach the meeting points together from there. The reference homes beside the tray would
+// bring the RX130B there long after the TX90L has left.
 const Cell& ReferenceCell() {
-  static const Cell cell = Cell::Load();
+  static const Cell cell = [] {
+    io::CellDescription d = io::ReadCellDescription(io::ReferenceCellPath());
+    for (io::ArmDescription& arm : d.arms) {
+      if (arm.name == "rx130b") {
+        arm.home << 0.851038, 0.688287, 1.049215, 0.0, 1.40409, 0.0;
+      } else {
+        arm.home << -0.493155, 0.316899, 1.330523, 0.0, 1.49417, 0.0;
+      }
+    }
+    return Cell::FromDescription(std::move(d));
+  }();
   return cell;
 }
 

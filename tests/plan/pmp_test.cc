@@ -89,7 +89,10 @@ TEST(Pmp, OpenLoopIsOnlyAsGoodAsTheModel) {
   p.target = ReachableTargets(1)[0];
   const ReachResult r = reacher.Reach(p);
   EXPECT_FALSE(r.measured_miss.has_value());
-  EXPECT_LT(r.predicted_miss, 1e-3);  // the model believes it is there
+  // The model believes it is there (by its own verdict: from a home beside the tray the
+  // relaxation may settle a millimetre or two short, which only the closed loop corrects).
+  EXPECT_TRUE(r.IsReached()) << r.BriefReport();
+  EXPECT_LT(r.predicted_miss, reacher.options().open_loop_tolerance);
   EXPECT_EQ(r.feedback_rounds, 0);
 }
 
