@@ -6,7 +6,8 @@ ifeq ($(CI),true)
   CMAKE_ARGS += -DBODYSPACE_WERROR=ON
 endif
 
-.PHONY: all deps configure build test demo bench cli-doc clean format
+.PHONY: all deps configure build test demo bench cli-doc regress regress-quick regress-update docs \
+        clean format
 
 all: build
 
@@ -34,6 +35,26 @@ bench: build
 
 cli-doc: build
 	@.ci/cli-doc $(BUILD_DIR) --write notebooks_docs/cli.md
+
+# The pinned pipeline against the baselines in tests/regress/ (bodyspace regress). `make
+# regress` runs the full profile, CI the quick one; after an intended change (a planner or
+# training change that moves metrics or program digests) `make regress-update` rewrites both
+# baselines from this tree, keeping the tolerances of the entries that stay.
+REGRESS = $(BUILD_DIR)/bin/bodyspace regress
+regress: build
+	@$(REGRESS) --profile full --baseline tests/regress/full.json --work $(BUILD_DIR)/regress-full
+
+regress-quick: build
+	@$(REGRESS) --profile quick --baseline tests/regress/quick.json --work $(BUILD_DIR)/regress-quick
+
+regress-update: build
+	@$(REGRESS) --profile quick --baseline tests/regress/quick.json --work $(BUILD_DIR)/regress-quick --update
+	@$(REGRESS) --profile full --baseline tests/regress/full.json --work $(BUILD_DIR)/regress-full --update
+
+# The notebooks of notebooks_docs/ executed headless with Debian's interpreter on the outputs of
+# a small pipeline (.ci/docs); fails when a notebook fails. Output: docs_out/.
+docs: build
+	@.ci/docs $(BUILD_DIR) docs_out
 
 format:
 	@git ls-files '*.h' '*.cc' | xargs clang-format -i

@@ -9,6 +9,7 @@
 
 #include "io/artifact_store.h"
 #include "io/error.h"
+#include "io/json_flatten.h"
 #include "io/stage.h"
 
 namespace bodyspace::io {
@@ -25,22 +26,14 @@ std::string Join(const std::vector<std::string>& v, const std::string& sep) {
   return out;
 }
 
-// Flattens nested JSON into "a.b[2].c" -> value lines, so two artifacts' options and metrics can
-// be compared key by key.
-void Flatten(const json& j, const std::string& prefix, std::map<std::string, std::string>* out) {
-  if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      Flatten(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
-    }
-  } else if (j.is_array() && j.size() > 8) {
-    (*out)[prefix] = Brief(j.dump(), 60);
-  } else if (j.is_array()) {
-    for (std::size_t i = 0; i < j.size(); ++i) {
-      Flatten(j[i], prefix + "[" + std::to_string(i) + "]", out);
-    }
-  } else {
-    (*out)[prefix] = j.is_string() ? j.get<std::string>() : j.dump();
+// Options and metrics as "a.b[2].c" -> printable value, so two artifacts compare key by key.
+std::map<std::string, std::string> FlattenForDiff(const json& j) {
+  std::map<std::string, std::string> out;
+  for (const auto& [key, leaf] : FlattenJson(j)) {
+    out[key] = leaf.is_string() ? leaf.get<std::string>()
+                                : (leaf.is_array() ? Brief(leaf.dump(), 60) : leaf.dump());
   }
+  return out;
 }
 
 std::string Describe(const StoredArtifact& a) {
@@ -186,17 +179,13 @@ int main(int argc, char** argv) {
           }
           if (app.got_subcommand(diff)) {
             const StoredArtifact a = store.Get(args->ref), b = store.Get(args->ref2);
-            std::map<std::string, std::string> fa, fb;
-            Flatten(json{{"kind", a.kind},
-                         {"options", a.options},
-                         {"metrics", a.metrics},
-                         {"code_version", a.code_version}},
-                    "", &fa);
-            Flatten(json{{"kind", b.kind},
-                         {"options", b.options},
-                         {"metrics", b.metrics},
-                         {"code_version", b.code_version}},
-                    "", &fb);
+            auto flat = [](const StoredArtifact& x) {
+              return FlattenForDiff(json{{"kind", x.kind},
+                                         {"options", x.options},
+                                         {"metrics", x.metrics},
+                                         {"code_version", x.code_version}});
+            };
+            std::map<std::string, std::string> fa = flat(a), fb = flat(b);
             std::set<std::string> keys;
             for (const auto& [k, v] : fa) keys.insert(k);
             for (const auto& [k, v] : fb) keys.insert(k);

@@ -16,6 +16,7 @@
 #include "io/cell.h"
 #include "io/error.h"
 #include "io/json_fields.h"
+#include "io/json_flatten.h"
 #include "io/progress.h"
 #include "io/scene.h"
 #include "io/sha256.h"
@@ -33,27 +34,44 @@ std::vector<std::string> ArmNames() {
   return names;
 }
 
+// Marks a directory RunRegress made, which the next run may replace.
+constexpr const char* kWorkMarker = ".bodyspace-regress";
+
 // Machine-dependent numbers are not regressions.
 bool IsTiming(const std::string& key) {
   static const std::regex timing(
-      "(time|seconds|elapsed|wall|cpu|per_epoch|_eta|train_s|planning_s|_ms_per|per_frame_ms|"
+      "(time|seconds|elapsed|wall|cpu|per_epoch|_eta|train_s|planning_s|total_s|rays_s|_ms_per|"
+      "per_frame_ms|"
       "registered|created|code_version)",
       std::regex::icase);
   if (key.find("makespan") != std::string::npos) return false;  // planned, not measured
   return std::regex_search(key, timing);
 }
 
-void Flatten(const json& j, const std::string& prefix, std::map<std::string, json>* out) {
-  if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it)
-      Flatten(it.value(), prefix + "." + it.key(), out);
-  } else if (j.is_array()) {
-    if (j.size() > 8) return;  // curves and histories: their summaries are compared instead
-    for (std::size_t i = 0; i < j.size(); ++i) {
-      Flatten(j[i], prefix + "[" + std::to_string(i) + "]", out);
+// The last component of a flattened key ("a.b[2].c" -> "c").
+std::string LastComponent(const std::string& key) {
+  const std::size_t at = key.find_last_of(".]/");
+  return at == std::string::npos ? key : key.substr(at + 1);
+}
+
+// The comparable leaves of `j` under `prefix`: numbers, strings and booleans that are not
+// timings; long arrays (curves and histories) are left out, their summaries are compared.
+// A report's one-line messages (they print numbers already compared on their own) and, with
+// `scalars_only`, its per-item lists (sub-tasks, attempts, steps, violations: their count moves
+// when one item does, and the report's totals say what matters) are left out too.
+void AddComparable(const json& j, const std::string& prefix, bool scalars_only,
+                   std::map<std::string, json>* out) {
+  for (auto& [key, leaf] : FlattenJson(j, prefix)) {
+    if (!(leaf.is_number() || leaf.is_string() || leaf.is_boolean()) || IsTiming(key)) continue;
+    if (scalars_only) {
+      const std::string rest = key.substr(prefix.size());
+      const std::string last = LastComponent(key);
+      if (rest.find('[') != std::string::npos || rest.rfind(".options.", 0) == 0 ||
+          last == "message" || last == "reason") {
+        continue;
+      }
     }
-  } else if (j.is_number() || j.is_string() || j.is_boolean()) {
-    if (!IsTiming(prefix)) (*out)[prefix] = j;
+    (*out)[key] = std::move(leaf);
   }
 }
 
@@ -155,7 +173,64 @@ std::string LastLine(const fs::path& log) {
   return nl == std::string::npos ? text : text.substr(nl + 1);
 }
 
+bool Contains(const std::string& s, const char* part) { return s.find(part) != std::string::npos; }
+
 }  // namespace
+
+BaselineEntry DefaultEntry(const std::string& key, const json& value) {
+  BaselineEntry e;
+  e.value = value;
+  const std::string last = LastComponent(key);
+  if (Contains(key, "sha256")) {
+    e.digest = true;  // a different CPU moves a trajectory sample's last bits
+    return e;
+  }
+  if (!value.is_number()) return e;  // verdicts, statuses, kinds: equal
+  const bool count = value.is_number_integer() || value.is_number_unsigned();
+  const std::string step = key.substr(0, key.find('/'));
+  // What the cell achieves and what is generated from seeds alone is exact.
+  if (step == "scene") return e;
+  if (step == "babble" || step == "babble-body") {
+    // The true kinematics: only the last bits of a point move between CPUs.
+    if (!count) e.rel = 1e-6;
+    return e;
+  }
+  if (count && (Contains(last, "assemblies") || last == "parts_inserted" || last == "insertions" ||
+                last == "relocations")) {
+    return e;
+  }
+  if (step == "perceive") {
+    if (count) return e;  // objects found, matched, missed, kinds right
+    e.abs = 0.5;          // mm: position errors
+    e.rel = 0.5;
+    return e;
+  }
+  if (step == "train-body") {
+    // Levenberg-Marquardt from the same seed follows another path on a CPU that rounds
+    // differently (FMA, AVX-512), and a few epochs amplify that: loose, but a model that got
+    // much worse (or an epoch count that halved) still fails.
+    if (count) {
+      const bool fixed = Contains(key, "samples") || last == "parameters" || last == "seed";
+      if (!fixed) {
+        e.rel = 0.5;
+        e.abs = 2;
+      }
+      return e;
+    }
+    e.rel = 0.5;
+    e.abs = 0.05;  // mm
+    return e;
+  }
+  if (step == "train-space") {
+    e.rel = count ? 0.05 : 0.25;  // neurons, edges; quantisation error, coverage (m)
+    e.abs = count ? 2 : 1e-4;
+    return e;
+  }
+  // Planned and simulated quantities: makespans, waits, reaches, clearances, timing samples.
+  e.rel = 0.25;
+  e.abs = count ? 2 : 1e-3;
+  return e;
+}
 
 RegressProfile PinnedProfile(const std::string& name) {
   Require(name == "quick" || name == "full", "regress", "profile must be quick or full");
@@ -164,25 +239,38 @@ RegressProfile PinnedProfile(const std::string& name) {
   p.name = name;
   const std::string seed = "101";
   const std::vector<std::string> arms = ArmNames();
+  // Space maps from as many babbling points as the paper's (10,000; fewer in quick), body
+  // models from a smaller log of their own: a Levenberg-Marquardt epoch costs samples x
+  // weights^2, and the regression is about change, not about the best model.
+  const std::string space_samples = quick ? "4000" : "10000";
+  const std::string body_samples = quick ? "1000" : "2000";
+  const std::string body_epochs = quick ? "25" : "40";
   for (const auto& arm : arms) {
     p.steps.push_back({"babble/" + arm,
                        "babble",
-                       {"--arm", arm, "--samples", quick ? "3000" : "10000", "--seed", seed,
-                        "--out", "{out}/" + arm + "/babble"},
+                       {"--arm", arm, "--samples", space_samples, "--seed", seed, "--out",
+                        "{out}/" + arm + "/babble"},
                        arm + "/babble",
+                       ""});
+    p.steps.push_back({"babble-body/" + arm,
+                       "babble",
+                       {"--arm", arm, "--samples", body_samples, "--seed", "102", "--out",
+                        "{out}/" + arm + "/babble-body"},
+                       arm + "/babble-body",
                        ""});
   }
   for (const auto& arm : arms) {
-    // One thread and no time budget: training is deterministic for a seed and thread count,
-    // and a budget would make the result depend on the machine's speed.
-    p.steps.push_back(
-        {"train-body/" + arm,
-         "train-body",
-         {"--log", "{out}/" + arm + "/babble", "--out", "{out}/models/" + arm + "/body", "--epochs",
-          quick ? "25" : "300", "--restarts", quick ? "1" : "2", "--threads", "1", "--time-budget",
-          "0", "--seed", seed},
-         "models/" + arm + "/body",
-         ""});
+    // Two threads (whatever the machine has) and no time budget: training is deterministic
+    // for a seed and thread count, and a budget would make the result depend on the
+    // machine's speed. 25 epochs on 1,000 samples give a sub-millimetre model, which the
+    // planner's insertions need (a 1.5 mm model pushes parts into the stands).
+    p.steps.push_back({"train-body/" + arm,
+                       "train-body",
+                       {"--log", "{out}/" + arm + "/babble-body", "--out",
+                        "{out}/models/" + arm + "/body", "--epochs", body_epochs, "--restarts", "1",
+                        "--threads", "2", "--time-budget", "0", "--seed", seed},
+                       "models/" + arm + "/body",
+                       ""});
     p.steps.push_back({"train-space/" + arm,
                        "train-space",
                        {"--cloud", "{out}/" + arm + "/babble/tcp.pcd", "--out",
@@ -213,8 +301,9 @@ RegressProfile PinnedProfile(const std::string& name) {
        "scenes/scattered.json"});
   std::vector<std::pair<std::string, std::string>> plans = {
       {"scattered-detected", "scenes/scattered.detected.json"}};
-  if (!quick) {
-    for (const auto& kind : kinds) plans.emplace_back(kind, "scenes/" + kind + ".json");
+  // Quick: the parallel assembly as perceived and the cooperative one; full: every kind.
+  for (const auto& kind : kinds) {
+    if (!quick || kind == "cooperation") plans.emplace_back(kind, "scenes/" + kind + ".json");
   }
   for (const auto& [label, scene] : plans) {
     p.steps.push_back(
@@ -224,14 +313,14 @@ RegressProfile PinnedProfile(const std::string& name) {
          "plans/" + label,
          ""});
     // The simulator judges against the ground truth, whatever the planner saw.
-    const std::string truth =
-        label == "scattered-detected" ? "scenes/scattered.json" : "scenes/" + label + ".json";
-    p.steps.push_back({"sim/" + label,
-                       "sim",
-                       {"--scene", "{out}/" + truth, "--program",
-                        "{out}/plans/" + label + "/program.json", "--out", "{out}/sim/" + label},
-                       "sim/" + label,
-                       ""});
+    // A program planned on a detected scene names that scene's digest, not the truth's.
+    const bool detected = label == "scattered-detected";
+    const std::string truth = detected ? "scenes/scattered.json" : "scenes/" + label + ".json";
+    std::vector<std::string> sim_args = {"--scene",   "{out}/" + truth,
+                                         "--program", "{out}/plans/" + label + "/program.json",
+                                         "--out",     "{out}/sim/" + label};
+    if (detected) sim_args.push_back("--ignore-scene-digest");
+    p.steps.push_back({"sim/" + label, "sim", sim_args, "sim/" + label, "", {0, 3}});
   }
   return p;
 }
@@ -303,10 +392,12 @@ std::map<std::string, json> CollectMetrics(const RegressProfile& profile, const 
     if (fs::is_directory(artifact, ec)) {
       const fs::path manifest = artifact / "manifest.json";
       if (fs::exists(manifest)) {
-        Flatten(ReadJsonFile(manifest.string()).value("metrics", json::object()), step.name, &out);
+        AddComparable(ReadJsonFile(manifest.string()).value("metrics", json::object()), step.name,
+                      false, &out);
       }
       if (fs::exists(artifact / "report.json")) {
-        Flatten(ReadJsonFile((artifact / "report.json").string()), step.name + "/report", &out);
+        AddComparable(ReadJsonFile((artifact / "report.json").string()), step.name + "/report",
+                      true, &out);
       }
       if (fs::exists(artifact / "program.json")) {
         out[step.name + "/program.json#sha256"] = Sha256OfFile(artifact / "program.json");
@@ -347,7 +438,7 @@ void Compare(const Baseline& baseline, const std::map<std::string, json>& now, b
       } else {
         std::snprintf(buf, sizeof(buf), "%+.3g", n - b);
       }
-      row.change = buf;
+      row.change = n == b ? "" : buf;  // unchanged rows stay out of the table
       std::snprintf(buf, sizeof(buf), "%.3g", allowed);
       row.tolerance = buf;
       row.failed = !(std::abs(n - b) <= allowed);
@@ -386,10 +477,19 @@ RegressSummary RunRegress(const RegressOptions& options) {
   }
   const RegressProfile profile = PinnedProfile(options.profile);
   // A fresh run directory: stages refuse to overwrite, and stale outputs must not be compared.
+  // Only a directory an earlier run marked as its own is replaced, never anything else.
   std::error_code ec;
-  fs::remove_all(options.work_dir, ec);
+  if (fs::exists(options.work_dir, ec) && !fs::is_empty(options.work_dir, ec)) {
+    Require(fs::exists(options.work_dir / kWorkMarker), options.work_dir.string(),
+            "exists and is not a regress work directory (no " + std::string(kWorkMarker) +
+                "); name another --work or remove it");
+    fs::remove_all(options.work_dir, ec);
+    if (ec) throw Error(options.work_dir.string() + ": cannot remove: " + ec.message());
+  }
   fs::create_directories(options.work_dir / "logs", ec);
   if (ec) throw Error(options.work_dir.string() + ": " + ec.message());
+  WriteFileAtomic(options.work_dir / kWorkMarker,
+                  "bodyspace regress work directory; replaced by the next run\n");
   const fs::path run_dir = fs::absolute(options.work_dir);
 
   RegressSummary summary;
@@ -410,7 +510,8 @@ RegressSummary RunRegress(const RegressOptions& options) {
     std::replace(log_name.begin(), log_name.end(), '/', '_');
     const fs::path log = run_dir / "logs" / (log_name + ".log");
     const int status = RunStage(exe, args, log);
-    if (status != 0) {
+    if (std::find(step.accepted_status.begin(), step.accepted_status.end(), status) ==
+        step.accepted_status.end()) {
       throw Error("regress: step " + step.name + " exited " + std::to_string(status) + ": " +
                   LastLine(log) + " (log: " + log.string() + ")");
     }
@@ -424,21 +525,12 @@ RegressSummary RunRegress(const RegressOptions& options) {
     Baseline fresh;
     fresh.profile = options.profile;
     for (const auto& [k, v] : now) {
-      BaselineEntry e;
-      e.value = v;
-      if (k.find("#sha256") != std::string::npos) {
-        e.digest = true;
-      } else if (v.is_number_integer() || v.is_number_unsigned()) {
-        // Counts (neurons, edges, detections) move by a few between CPUs.
-        e.rel = 0.05;
-      } else if (v.is_number()) {
-        e.rel = 0.25;
-        e.abs = 1e-6;
-      }
+      BaselineEntry e = DefaultEntry(k, v);
       // Keep hand-tuned tolerances of entries that stay.
       if (auto it = baseline.entries.find(k); it != baseline.entries.end()) {
         e.abs = it->second.abs;
         e.rel = it->second.rel;
+        e.digest = it->second.digest;
       }
       fresh.entries[k] = e;
     }
@@ -453,7 +545,7 @@ RegressSummary RunRegress(const RegressOptions& options) {
 
 std::string RegressSummary::BriefReport() const {
   std::ostringstream s;
-  s << (Ok() ? "ok" : "REGRESSED") << ": " << failed << " of " << compared
+  s << (updated ? "updated" : (Ok() ? "ok" : "REGRESSED")) << ": " << failed << " of " << compared
     << " baseline values moved beyond their tolerance (" << steps_run << " steps, "
     << static_cast<int>(std::round(seconds)) << " s)" << (updated ? "; baseline rewritten" : "");
   return s.str();

@@ -27,6 +27,9 @@ struct RegressStep {
   std::vector<std::string> args;
   std::string artifact;
   std::string truth;
+  // Exit statuses that are outcomes to compare rather than failures to run: the simulator
+  // exits 3 on an unsafe or wrong program, and that verdict belongs in the table.
+  std::vector<int> accepted_status = {0};
 };
 
 struct RegressProfile {
@@ -34,9 +37,11 @@ struct RegressProfile {
   std::vector<RegressStep> steps;
 };
 
-// The pinned pipeline: babble, train-body, train-space for every arm of the reference cell, a
-// scene of every kind, render + perceive, plan on the detected scene, sim of the plan. `quick`
-// is sized for CI (a minute on 2 cores), `full` for `make regress`.
+// The pinned pipeline: for every arm of the reference cell a babbling log for its space map and
+// a smaller one for its body model, train-body and train-space; a scene of every kind, render
+// + perceive of the scattered one; plan and sim on the detected scattered scene and on the
+// cooperation scene (`quick`, sized for CI: a few minutes on 2 cores) or on every kind too
+// (`full`, for `make regress`).
 RegressProfile PinnedProfile(const std::string& name);
 
 // A compared value. Numbers pass when |now - baseline| <= max(abs, rel * |baseline|); strings
@@ -50,6 +55,14 @@ struct BaselineEntry {
   // them may differ in a trajectory sample without being worse.
   bool digest = false;
 };
+
+// The tolerance `--update` gives a new metric: exact for what the cell achieves (assemblies,
+// parts inserted, insertions, relocations; verdicts and statuses), for seeded generation
+// (scenes, babbling) and for detection counts; loose for learnt models (training RMSE +-50 %,
+// map sizes +-5 %, map quality +-25 %) and what is planned on them (makespans, clearances
+// +-25 %), which another CPU (FMA, AVX-512) or library build moves; program digests are
+// reported, not failed (see BaselineEntry::digest).
+BaselineEntry DefaultEntry(const std::string& key, const nlohmann::json& value);
 
 struct Baseline {
   std::string profile;

@@ -47,6 +47,12 @@ CLI::Validator ArtifactInput() {
       "", "ARTIFACT");
 }
 
+std::filesystem::path ExecutableDirectory() {
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path(".") : self.parent_path();
+}
+
 std::string CommandLine(int argc, char** argv) {
   std::string s;
   for (int i = 0; i < argc; ++i) s += (i ? " " : "") + QuoteArg(argv[i]);

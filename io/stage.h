@@ -1,6 +1,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <functional>
 #include <string>
 
@@ -21,6 +22,10 @@ std::string SessionStoreFromArguments(int argc, char** argv);
 // A CLI11 transform for options that name an input artifact or a file in one: ids and tags of
 // the session store are replaced by the stored artifact's checkout (ResolveArtifactInput).
 CLI::Validator ArtifactInput();
+
+// The directory of the running executable (/proc/self/exe), where the front finds the stage
+// executables and `regress` the stages it runs; "." when it cannot be read.
+std::filesystem::path ExecutableDirectory();
 
 // The command line as given, for manifests.
 std::string CommandLine(int argc, char** argv);

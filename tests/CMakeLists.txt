@@ -11,7 +11,8 @@ foreach(folder io hw learn datasets perception plan)
     target_link_libraries(bodyspace_${folder}_tests PRIVATE bodyspace_${folder} bodyspace_datasets
                           bodyspace_hw bodyspace_io GTest::gtest GTest::gtest_main GTest::gmock)
     target_compile_definitions(bodyspace_${folder}_tests PRIVATE
-      BODYSPACE_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+      BODYSPACE_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+      BODYSPACE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     gtest_discover_tests(bodyspace_${folder}_tests DISCOVERY_TIMEOUT 60
                          PROPERTIES ENVIRONMENT "BODYSPACE_QUIET=1")
   endif()

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "io/stage.h"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -20,12 +22,6 @@ namespace {
 constexpr const char* kPrefix = "bodyspace-";
 // Benchmarks are built next to the stages but are not stages.
 constexpr const char* kBenchPrefix = "bodyspace-bench-";
-
-fs::path SelfDirectory() {
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::path(".") : self.parent_path();
-}
 
 std::vector<std::string> Stages(const fs::path& dir) {
   std::vector<std::string> stages;
@@ -67,7 +63,7 @@ int Usage(const fs::path& dir, std::ostream& os) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const fs::path dir = SelfDirectory();
+  const fs::path dir = bodyspace::io::ExecutableDirectory();
   if (argc < 2) {
     Usage(dir, std::cerr);
     return 2;

@@ -6,6 +6,7 @@
 
 #include "io/atomic_file.h"
 #include "io/error.h"
+#include "io/json_flatten.h"
 #include "io/manifest.h"
 #include "tests/io/test_dir.h"
 
@@ -25,7 +26,7 @@ TEST(Regress, PinnedProfilesCoverThePipelineForEveryArm) {
   }
   int babbles = 0;
   for (const auto& s : quick.steps) babbles += s.stage == "babble";
-  EXPECT_EQ(babbles, 2);  // both arms of the reference cell
+  EXPECT_EQ(babbles, 4);  // both arms of the reference cell, a log for each model
   EXPECT_GT(PinnedProfile("full").steps.size(), quick.steps.size());
   EXPECT_THROW(PinnedProfile("slow"), Error);
 }
@@ -39,11 +40,10 @@ TEST(Regress, MetricsComeFromManifestsReportsAndScenesWithoutTimings) {
   {
     ArtifactWriter w(dir.path() / "model", "body-model", false);
     WriteFileAtomic(w.PathFor("report.json"), R"({"verdict": "ok"})");
-    w.manifest().metrics = {{"test", {{"rmse_mm", 0.4}}},
-                            {"epochs", 120},
-                            {"seconds_per_epoch", 1.5},
-                            {"training_time_s", 300.0},
-                            {"curve", json::array({1, 2, 3, 4, 5, 6, 7, 8, 9, 10})}};
+    w.manifest().metrics = {
+        {"test", {{"rmse_mm", 0.4}}}, {"epochs", 120},
+        {"seconds_per_epoch", 1.5},   {"training_time_s", 300.0},
+        {"total_s", 301.0},           {"curve", json::array({1, 2, 3, 4, 5, 6, 7, 8, 9, 10})}};
     w.Commit();
   }
   const std::string truth = R"({"format": "bodyspace.scene/1", "frame": "world", "objects": [
@@ -60,6 +60,7 @@ TEST(Regress, MetricsComeFromManifestsReportsAndScenesWithoutTimings) {
   EXPECT_EQ(m.at("train-body/tx90l/report.verdict"), "ok");
   EXPECT_FALSE(m.count("train-body/tx90l.seconds_per_epoch"));
   EXPECT_FALSE(m.count("train-body/tx90l.training_time_s"));
+  EXPECT_FALSE(m.count("train-body/tx90l.total_s"));
   EXPECT_FALSE(m.count("train-body/tx90l.curve[0]"));
   EXPECT_EQ(m.at("perceive/scattered.matched"), 1);
   EXPECT_EQ(m.at("perceive/scattered.missed"), 1);
@@ -97,6 +98,8 @@ TEST(Regress, ValuesBeyondTheirToleranceFailAndDigestsAreOnlyReported) {
   }
   EXPECT_TRUE(saw_new);
   EXPECT_NE(s.FullReport().find("REGRESSED"), std::string::npos);
+  EXPECT_EQ(s.FullReport().find("sim/verdict"), std::string::npos);  // unchanged: no line
+  EXPECT_NE(s.FullReport().find("a.neurons"), std::string::npos);    // moved within tolerance
   RegressSummary strict;
   Compare(b, now, true, true, &strict);
   EXPECT_EQ(strict.failed, 3);
@@ -159,6 +162,145 @@ TEST(Regress, AMissingStageOrBaselineIsAClearError) {
   std::string why;
   o.profile = "slow";
   EXPECT_FALSE(o.IsValid(&why));
+}
+
+TEST(JsonFlatten, NamesLeavesByPathAndKeepsLongArraysWhole) {
+  const json j = {{"a", {{"b", 1}, {"c", json::array({1, 2})}}},
+                  {"curve", json::array({1, 2, 3, 4, 5, 6, 7, 8, 9})},
+                  {"none", nullptr},
+                  {"empty", json::object()}};
+  const auto flat = FlattenJson(j);
+  EXPECT_EQ(flat.at("a.b"), 1);
+  EXPECT_EQ(flat.at("a.c[1]"), 2);
+  EXPECT_TRUE(flat.at("curve").is_array());  // 9 > 8 elements: one leaf
+  EXPECT_TRUE(flat.at("none").is_null());
+  EXPECT_FALSE(flat.count("empty"));
+  EXPECT_EQ(flat.size(), 5u);
+  EXPECT_EQ(FlattenJson(j, "step").count("step.a.b"), 1u);
+  EXPECT_EQ(FlattenJson(json::array({1, 2, 3}), "x", 2).at("x").size(), 3u);
+}
+
+TEST(Regress, DefaultTolerancesAreExactForOutcomesAndLooseForLearntModels) {
+  auto entry = [](const std::string& k, const json& v) { return DefaultEntry(k, v); };
+  for (const auto& [k, v] : std::vector<std::pair<std::string, json>>{
+           {"sim/cooperation/report.assemblies_completed", 1},
+           {"plan/scattered-detected/report.simulator.parts_inserted", 6},
+           {"plan/cooperation.relocations", 3},
+           {"sim/cooperation/report.verdict", "ok"},
+           {"scene/redundant.fuses", 4},
+           {"perceive/scattered.matched", 8},
+           {"babble/tx90l.samples", 4000}}) {
+    const BaselineEntry e = entry(k, v);
+    EXPECT_EQ(e.abs, 0.0) << k;
+    EXPECT_EQ(e.rel, 0.0) << k;
+    EXPECT_FALSE(e.digest) << k;
+  }
+  const BaselineEntry rmse = entry("train-body/tx90l.test_rmse_mm", 2.5);
+  EXPECT_DOUBLE_EQ(rmse.rel, 0.5);
+  EXPECT_EQ(entry("train-body/tx90l.parameters", 1829).rel, 0.0);
+  EXPECT_DOUBLE_EQ(entry("train-space/rx130b.neurons", 470).rel, 0.05);
+  EXPECT_DOUBLE_EQ(entry("train-space/rx130b.quantisation_error_m", 0.017).rel, 0.25);
+  EXPECT_DOUBLE_EQ(entry("plan/cooperation.makespan_s", 200.0).rel, 0.25);
+  EXPECT_TRUE(entry("plan/cooperation/program.json#sha256", "ab").digest);
+  EXPECT_TRUE(entry("sim/cooperation/report.scene_sha256", "ab").digest);
+  // A training that got twice as bad fails; one that moved by a third passes.
+  Baseline b;
+  b.profile = "quick";
+  b.entries["train-body/tx90l.test_rmse_mm"] = rmse;
+  RegressSummary worse, moved;
+  Compare(b, {{"train-body/tx90l.test_rmse_mm", 5.0}}, false, false, &worse);
+  Compare(b, {{"train-body/tx90l.test_rmse_mm", 3.3}}, false, false, &moved);
+  EXPECT_EQ(worse.failed, 1);
+  EXPECT_EQ(moved.failed, 0);
+}
+
+TEST(Regress, ReportsGiveTheirTotalsNotTheirMessagesOrItemLists) {
+  TestDir dir;
+  RegressProfile p;
+  p.name = "quick";
+  p.steps = {{"sim/coop", "sim", {}, "sim", ""}};
+  {
+    ArtifactWriter w(dir.path() / "sim", "sim-report", false);
+    WriteFileAtomic(w.PathFor("report.json"), R"({"verdict": "ok", "message": "took 1.2 s",
+        "assemblies_completed": 1, "options": {"margin": 0.01},
+        "stands": [{"stand": "stand1", "complete": true}],
+        "min_arm_clearance": {"distance": 0.2}})");
+    w.Commit();
+  }
+  const auto m = CollectMetrics(p, dir.path());
+  EXPECT_EQ(m.at("sim/coop/report.verdict"), "ok");
+  EXPECT_EQ(m.at("sim/coop/report.assemblies_completed"), 1);
+  EXPECT_DOUBLE_EQ(m.at("sim/coop/report.min_arm_clearance.distance").get<double>(), 0.2);
+  EXPECT_FALSE(m.count("sim/coop/report.message"));
+  EXPECT_FALSE(m.count("sim/coop/report.options.margin"));
+  EXPECT_FALSE(m.count("sim/coop/report.stands[0].complete"));
+}
+
+TEST(Regress, TheSimulatorsUnsafeExitIsAnOutcomeNotAFailureToRun) {
+  const RegressProfile quick = PinnedProfile("quick");
+  int sims = 0;
+  for (const auto& s : quick.steps) {
+    if (s.stage != "sim") {
+      EXPECT_EQ(s.accepted_status, std::vector<int>{0}) << s.name;
+      continue;
+    }
+    ++sims;
+    EXPECT_NE(std::find(s.accepted_status.begin(), s.accepted_status.end(), 3),
+              s.accepted_status.end());
+  }
+  EXPECT_GE(sims, 2);  // the parallel (detected) and the cooperative layout
+}
+
+TEST(Regress, AWorkDirectoryThatIsNotItsOwnIsNeverReplaced) {
+  TestDir dir;
+  WriteFileAtomic(dir.path() / "mine" / "precious.txt", "keep me");
+  RegressOptions o;
+  o.baseline = dir.path() / "b.json";
+  o.update = true;
+  o.work_dir = dir.path() / "mine";
+  o.bin_dir = dir.path() / "bin";
+  try {
+    RunRegress(o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regress work directory"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(fs::exists(dir.path() / "mine" / "precious.txt"));
+}
+
+TEST(Regress, CommittedBaselinesReadAndMatchTheirProfiles) {
+  for (const std::string profile : {"quick", "full"}) {
+    const fs::path path =
+        fs::path(BODYSPACE_TEST_SOURCE_DIR) / "tests" / "regress" / (profile + ".json");
+    const Baseline b = ReadBaseline(path.string());
+    EXPECT_EQ(b.profile, profile);
+    std::set<std::string> steps;
+    for (const auto& s : PinnedProfile(profile).steps) steps.insert(s.name);
+    int verdicts = 0, assemblies = 0;
+    for (const auto& [key, e] : b.entries) {
+      // Every key belongs to a step of the profile ("<step>.metric" or "<step>/report...").
+      bool known = false;
+      for (const auto& s : steps) {
+        known = known || key.rfind(s + ".", 0) == 0 || key.rfind(s + "/", 0) == 0;
+      }
+      EXPECT_TRUE(known) << profile << ": " << key;
+      if (key.find("report.verdict") != std::string::npos) {
+        ++verdicts;
+        EXPECT_TRUE(e.value.is_string());
+      }
+      if (key.find("assemblies_completed") != std::string::npos) {
+        ++assemblies;
+        EXPECT_EQ(e.abs, 0.0) << key;
+        EXPECT_EQ(e.rel, 0.0) << key;
+      }
+      EXPECT_FALSE(key.find("time") != std::string::npos &&
+                   key.find("makespan") == std::string::npos)
+          << key;
+    }
+    EXPECT_GE(verdicts, 2) << profile;
+    EXPECT_GE(assemblies, 2) << profile;
+  }
 }
 
 }  // namespace
