@@ -293,6 +293,9 @@ class Session {
   // hole within tolerance.
   static constexpr double kPreEntry = hw::kMinApproachHeight;
   static constexpr double kReleaseLift = 0.0005;  // m
+  // m a carried part's bottom must keep above the tray level of its grasp point in transit:
+  // tops of fuses in holes stand 66 mm above the tray, the 51 mm fuses on it lower.
+  static constexpr double kTransitClearance = 0.075;
 
   // The approach heights to try, highest first.
   std::vector<double> ApproachHeights() const {
@@ -384,13 +387,35 @@ class Session {
       return std::nullopt;
     }
     std::optional<ReachResult> above;
+    double above_height = 0.0;
     for (double h : ApproachHeights()) {
       above = Reach(a, lift->q, tcp_target + Eigen::Vector3d(0, 0, h), &w);
+      above_height = h;
       if (above) break;
     }
     if (!above) {
       *why = "PMP does not reach above the target: " + w;
       return std::nullopt;
+    }
+    // A transit that starts or ends low would carry the part's bottom through the tops of the
+    // fuses standing on the tray or in holes: it goes over a via point halfway, high enough.
+    std::optional<ReachResult> via;
+    if (std::min(g.height, above_height) < kTransitClearance) {
+      const Eigen::Vector3d mid = 0.5 * (grasp + tcp_target);
+      for (double h : ApproachHeights()) {
+        if (h < kTransitClearance) break;
+        via = Reach(a, lift->q, mid + Eigen::Vector3d(0, 0, h), &w);
+        if (via) break;
+      }
+      if (via) {
+        auto over = Reach(a, via->q, tcp_target + Eigen::Vector3d(0, 0, above_height), &w);
+        if (over) {
+          via->joint_path.insert(via->joint_path.end(), over->joint_path.begin() + 1,
+                                 over->joint_path.end());
+          via->q = over->q;
+          above = std::move(*via);
+        }
+      }
     }
     auto at = Descend(a, above->q, tcp_target, &w);
     if (!at) {
@@ -693,15 +718,22 @@ class Session {
       // The empty area of the shared workspace (the paper's criterion: no object within the
       // gripper's width, here also a footprint clearance). The paper's emptiest neuron lies on
       // the region's rim, where the other arm's reach ends; of the admissible neurons this takes
-      // the one nearest the hole the other arm is to fill, which it then surely reaches (and
-      // soonest). A place its body model does not reach after all is struck off.
+      // the one nearest both the part and the hole the other arm is to fill (the middle of the
+      // way between them, where the reaches of the two arms overlap most). A place either
+      // arm's body model does not reach after all is struck off.
+      // Neurons of the map's lower layer only: a neuron high above the tray says that the arm
+      // reaches there, not down on the tray below it.
       const Eigen::Vector2d goal = holes_[holes.front()].geometry.top.head<2>();
-      std::vector<int> order = shared_[a][b].neurons;
-      std::sort(order.begin(), order.end(), [&](int x, int y) {
-        const double dx = (map.weight(x).head<2>() - goal).norm();
-        const double dy = (map.weight(y).head<2>() - goal).norm();
-        return dx != dy ? dx < dy : x < y;
-      });
+      const Eigen::Vector2d from = p.position.head<2>();
+      std::vector<std::pair<double, int>> ranked;
+      for (int n : shared_[a][b].neurons) {
+        if (map.weight(n).z() > kLowerLayer) continue;
+        const Eigen::Vector2d w = map.weight(n).head<2>();
+        ranked.push_back({std::max((w - goal).norm(), (w - from).norm()), n});
+      }
+      std::sort(ranked.begin(), ranked.end());
+      std::vector<int> order;
+      for (const auto& [cost, n] : ranked) order.push_back(n);
       const io::TrayDescription& tray = space_.cell().tray();
       const double edge = 0.5 * p.kind->diameter + 0.01;
       std::optional<Cycle> c;
@@ -721,6 +753,11 @@ class Session {
         admissible = true;
         ++tries;
         const Eigen::Vector3d put = hw::GraspPointOf(spot, *p.kind);
+        if (!ReachPoint(a, put).ok) {
+          p.last_failure = "relocation: " + Name(a) +
+                           " does not reach the empty area: " + ReachPoint(a, put).why;
+          continue;
+        }
         if (!ReachPoint(b, put).ok) {
           p.last_failure = Name(b) + " would not reach the empty area: " + ReachPoint(b, put).why;
           continue;
@@ -737,7 +774,10 @@ class Session {
     return std::nullopt;
   }
   // Empty places tried per relocation (each costs a few internal simulations).
-  static constexpr int kRelocationTries = 12;
+  static constexpr int kRelocationTries = 40;
+  // m above the tray: the map's lower layer, where parts lie (a fuse's grasp point is 41 mm
+  // up, its approach points 45-100 mm above that).
+  static constexpr double kLowerLayer = 0.15;
 
   bool DecideAndCommit(int a, PlanResult* result) {
     Decision decision;
