@@ -433,7 +433,8 @@ void Compare(const Baseline& baseline, const std::map<std::string, json>& now, b
       const double allowed = std::max(e.abs, e.rel * std::abs(b));
       row.now = Format(it->second);
       char buf[64];
-      if (b != 0.0) {
+      // A percentage of a value that is itself within its tolerance of zero says nothing.
+      if (std::abs(b) > allowed && b != 0.0) {
         std::snprintf(buf, sizeof(buf), "%+.1f %%", 100.0 * (n - b) / std::abs(b));
       } else {
         std::snprintf(buf, sizeof(buf), "%+.3g", n - b);
