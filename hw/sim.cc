@@ -180,7 +180,8 @@ nlohmann::json SimOptions::ToJson() const {
           {"release_height_tolerance", world.release_height_tolerance},
           {"release_axis_tolerance", world.release_axis_tolerance},
           {"put_down_clearance", world.put_down_clearance},
-          {"contact_tolerance", world.contact_tolerance}};
+          {"contact_tolerance", world.contact_tolerance},
+          {"centring_fingers", world.centring_fingers}};
 }
 
 const char* SimStatusName(SimStatus status) {

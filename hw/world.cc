@@ -164,6 +164,11 @@ WorldAction World::Grasp(int arm, const std::string& object_id,
   o.state = PartState::kHeld;
   o.held_by = arm;
   o.tcp_from_object = world_from_tcp.inverse() * o.world_from_object;
+  if (options_.centring_fingers) {
+    // The grooves push the part's axis onto the gripper's (TCP z); along it nothing moves.
+    o.tcp_from_object.translation().head<2>().setZero();
+    o.world_from_object = world_from_tcp * o.tcp_from_object;
+  }
   held_[arm] = i;
   return WorldAction{true, "", miss, options_.grasp_position_tolerance};
 }

@@ -42,6 +42,10 @@ struct WorldOptions {
   // m a held part may press into a surface it is put on (the tray, a hole's floor): the
   // fingers let it slip that much, so touching there is contact, not a collision.
   double contact_tolerance = 0.0005;
+  // The cell's custom fingers are V-grooved: closing on a fuse anywhere within the grasp's
+  // capture range (grasp_position_tolerance) centres it on the gripper axis, at the height
+  // where they closed. Flat fingers (false) keep the part where it was relative to the TCP.
+  bool centring_fingers = true;
 
   bool IsValid(std::string* error) const;
 };

@@ -48,6 +48,9 @@ struct AssemblyPlannerOptions {
   double min_approach_height = hw::kMinApproachHeight;
   double approach_height_step = 0.02;
   double gripper_time = 0.5;  // s per grasp and per release (the PG70 needs about 0.2 s)
+  // The fingers centre a grasped fuse on the gripper axis (hw::WorldOptions::centring_fingers;
+  // PlanAndVerify takes it from the simulator's options, so the two agree).
+  bool centring_fingers = true;
   // A part or hole farther than this from every neuron of an arm's space map lies outside
   // that arm's peripersonal space (m); PMP is not even asked.
   double map_coverage = 0.10;

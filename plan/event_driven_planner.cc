@@ -90,6 +90,7 @@ struct ReachEntry {
   bool ok = false;
   std::string why;
   double height = 0.0;  // m, of the approach point `above` over the point
+  double miss = 0.0;    // m, how far the failing reach stayed from its target
   ReachResult above, at;
 };
 
@@ -229,6 +230,7 @@ class Session {
       ReachResult r = reachers_[a].Reach(problem, sensor);
       if (!r.IsReached()) {
         if (why != nullptr) *why = r.message.empty() ? ToString(r.status) : r.message;
+        last_miss_ = r.measured_miss.value_or(r.predicted_miss);
         return std::nullopt;
       }
       return r;
@@ -262,6 +264,7 @@ class Session {
       r.steps += more.steps;
       ++r.feedback_rounds;
     }
+    last_miss_ = r.measured_miss.value_or(r.predicted_miss);
     if (why != nullptr) {
       std::ostringstream s;
       s << "ends " << Mm(r.measured_miss.value_or(r.predicted_miss)) << " from the target";
@@ -327,6 +330,7 @@ class Session {
     double d = 0.0;
     if (!InSpace(a, point, &d)) {
       e.why = "outside its space map (nearest neuron " + Mm(d) + " away)";
+      e.miss = d;
     } else {
       std::string why;
       std::optional<ReachResult> above;
@@ -338,11 +342,13 @@ class Session {
         }
       }
       if (!above) {
+        e.miss = last_miss_;
         e.why = "PMP does not reach above it (" + Mm(options_.min_approach_height) +
                 " up or more): " + why;
       } else {
         auto at = Descend(a, above->q, point, &why);
         if (!at) {
+          e.miss = last_miss_;
           e.why = "PMP does not reach it: " + why;
         } else {
           e.ok = true;
@@ -372,8 +378,11 @@ class Session {
     }
     *part_side = false;
     const Eigen::Vector3d grasp = GraspPoint(part);
-    // How the part will hang in the fingers: its grasp point relative to the measured TCP.
-    const Eigen::Vector3d offset = grasp - Measured(a, g.at);
+    // How the part will hang in the fingers: its grasp point relative to the measured TCP;
+    // centring fingers put its axis on the gripper's, so only the height error remains (and
+    // the camera's error on the part's position does not travel on into the hole).
+    Eigen::Vector3d offset = grasp - Measured(a, g.at);
+    if (options_.centring_fingers) offset.head<2>().setZero();
     // Half a millimetre above the floor or the tray: the last correction may overshoot by
     // that much, and the part may press in by only contact_tolerance (0.5 mm).
     const Eigen::Vector3d tcp_target = target - offset + Eigen::Vector3d(0, 0, kReleaseLift);
@@ -717,30 +726,41 @@ class Session {
       if (holes.empty()) continue;
       // The empty area of the shared workspace (the paper's criterion: no object within the
       // gripper's width, here also a footprint clearance). The paper's emptiest neuron lies on
-      // the region's rim, where the other arm's reach ends; of the admissible neurons this takes
-      // the one nearest both the part and the hole the other arm is to fill (the middle of the
-      // way between them, where the reaches of the two arms overlap most). A place either
-      // arm's body model does not reach after all is struck off.
-      // Neurons of the map's lower layer only: a neuron high above the tray says that the arm
-      // reaches there, not down on the tray below it.
-      const Eigen::Vector2d goal = holes_[holes.front()].geometry.top.head<2>();
-      const Eigen::Vector2d from = p.position.head<2>();
-      std::vector<std::pair<double, int>> ranked;
+      // the region's rim, where the other arm's reach ends, so the place is searched for near
+      // the way from the part to the hole the other arm is to fill instead, among neurons of
+      // the map's lower layer (a neuron high above the tray says that the arm reaches there,
+      // not down on the tray below it). A place either arm's body model does not reach is
+      // struck off.
+      std::vector<int> candidates;
       for (int n : shared_[a][b].neurons) {
-        if (map.weight(n).z() > kLowerLayer) continue;
-        const Eigen::Vector2d w = map.weight(n).head<2>();
-        ranked.push_back({std::max((w - goal).norm(), (w - from).norm()), n});
+        if (map.weight(n).z() <= kLowerLayer) candidates.push_back(n);
       }
-      std::sort(ranked.begin(), ranked.end());
-      std::vector<int> order;
-      for (const auto& [cost, n] : ranked) order.push_back(n);
+      // The hand-over point walks along the way from the part to the hole: it starts halfway
+      // and, when one arm's anticipation stays short of a place, moves towards that arm by how
+      // far it stayed (the maps' shared region is wider than where both reach the tray with
+      // a vertical gripper, so the midpoint is often beyond one of them).
+      const Eigen::Vector2d from = p.position.head<2>();
+      const Eigen::Vector2d goal = holes_[holes.front()].geometry.top.head<2>();
+      const Eigen::Vector2d way = goal - from;
+      const double length = std::max(way.norm(), 1e-6);
+      double along = 0.5 * length;
       const io::TrayDescription& tray = space_.cell().tray();
       const double edge = 0.5 * p.kind->diameter + 0.01;
       std::optional<Cycle> c;
-      int tries = 0;
       bool admissible = false;
-      for (int n : order) {
-        if (c || tries >= kRelocationTries) break;
+      std::vector<char> tried(candidates.size(), 0);
+      for (int tries = 0; !c && tries < kRelocationTries;) {
+        const Eigen::Vector2d aim = from + way * (along / length);
+        int best = -1;
+        double best_d = std::numeric_limits<double>::infinity();
+        for (int k = 0; k < static_cast<int>(candidates.size()); ++k) {
+          if (tried[k]) continue;
+          const double dk = (map.weight(candidates[k]).head<2>() - aim).norm();
+          if (dk < best_d) best_d = dk, best = k;
+        }
+        if (best < 0) break;
+        tried[best] = 1;
+        const int n = candidates[best];
         const learn::EmptyArea area =
             learn::FindEmptyArea(map, std::vector<int>{n}, footprints, options_.empty_area);
         if (!area.found()) continue;
@@ -753,13 +773,20 @@ class Session {
         admissible = true;
         ++tries;
         const Eigen::Vector3d put = hw::GraspPointOf(spot, *p.kind);
-        if (!ReachPoint(a, put).ok) {
-          p.last_failure = "relocation: " + Name(a) +
-                           " does not reach the empty area: " + ReachPoint(a, put).why;
-          continue;
-        }
-        if (!ReachPoint(b, put).ok) {
-          p.last_failure = Name(b) + " would not reach the empty area: " + ReachPoint(b, put).why;
+        const ReachEntry& by_a = ReachPoint(a, put);
+        const ReachEntry& by_b = ReachPoint(b, put);
+        if (!by_a.ok || !by_b.ok) {
+          if (!by_a.ok) {
+            p.last_failure =
+                "relocation: " + Name(a) + " does not reach the empty area: " + by_a.why;
+          } else {
+            p.last_failure = Name(b) + " would not reach the empty area: " + by_b.why;
+          }
+          // Towards the arm that stays short (a beyond both: a little back towards the middle).
+          const double shift = std::max(by_a.ok ? 0.0 : by_a.miss, by_b.ok ? 0.0 : by_b.miss);
+          if (by_a.ok != by_b.ok) {
+            along = std::clamp(along + (by_b.ok ? -1.0 : 1.0) * std::max(shift, 0.01), 0.0, length);
+          }
           continue;
         }
         std::string why;
@@ -936,6 +963,7 @@ class Session {
   std::vector<std::unique_ptr<Cycle>> cycles_;
   std::vector<Placed> placed_;
   int reaches_ = 0;
+  double last_miss_ = 0.0;  // m, of the last reach that failed
 };
 
 }  // namespace

@@ -27,6 +27,10 @@ int main(int argc, char** argv) {
         app.add_option("--speed", o.planning.planner.timing.speed_override,
                        "fraction of the rated joint speeds to plan with, (0, 1]")
             ->capture_default_str();
+        app.add_option("--detection-margin", o.detection_margin,
+                       "m added to the simulator's object margins when verifying on a detected "
+                       "scene (the camera's pose error)")
+            ->capture_default_str();
         app.add_flag("--serial", serial, "one arm at a time from the start");
         app.add_flag("--no-figures", no_figures, "do not write the PNG figures");
         app.add_flag("--no-robot-programs", no_robot_programs, "do not write VAL3 and ROS files");

@@ -20,6 +20,9 @@ bool PlanStageOptions::IsValid(std::string* error) const {
   if (models_dir.empty()) return fail("models_dir: a models directory is required");
   if (scene_path.empty()) return fail("scene_path: a scene file is required");
   if (out_dir.empty()) return fail("out_dir: an output directory is required");
+  if (!(detection_margin >= 0.0 && detection_margin <= 0.05)) {
+    return fail("detection_margin: must be in [0, 0.05] m");
+  }
   return planning.IsValid(error);
 }
 
@@ -90,7 +93,14 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
   const PlanningSpace space(cell, models);
   // Claim the destination before the work, so an existing artifact fails fast.
   io::ArtifactWriter writer(options.out_dir, "plan", options.overwrite);
-  VerifiedPlan v = PlanAndVerify(space, scene, options.planning);
+  VerifiedPlanningOptions planning = options.planning;
+  bool detected = false;
+  for (const io::SceneObject& o : scene.objects) detected = detected || o.confidence.has_value();
+  if (detected) {
+    planning.sim.arm_object_margin += options.detection_margin;
+    planning.sim.part_object_margin += options.detection_margin;
+  }
+  VerifiedPlan v = PlanAndVerify(space, scene, planning);
   if (!v.verified) return v;  // the writer removes its staging directory
 
   io::WriteProgram(writer.PathFor("program.json").string(), v.plan.program);
@@ -108,7 +118,7 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
           .SavePng(writer.PathFor("figures/decision_" + std::to_string(d + 1) + ".png").string());
     }
     // The Gantt chart of the verified execution (same times as planned).
-    hw::SimOptions so = options.planning.sim;
+    hw::SimOptions so = planning.sim;
     so.record_traces = true;
     const hw::SimulationSummary traced = hw::Simulate(cell, scene, v.plan.program, so);
     hw::SimGantt(traced).SavePng(writer.PathFor("figures/gantt.png").string());
@@ -123,6 +133,8 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
   }
   io::Manifest& m = writer.manifest();
   m.producer.options = {{"threshold_m", options.planning.planner.motion.threshold},
+                        {"detected_scene", detected},
+                        {"detection_margin_m", detected ? options.detection_margin : 0.0},
                         {"speed_override", options.planning.planner.timing.speed_override},
                         {"approach_height_m", options.planning.planner.approach_height}};
   m.metrics = {{"status", ToString(v.plan.status)},      {"insertions", v.plan.insertions},

@@ -19,6 +19,11 @@ struct PlanStageOptions {
   bool overwrite = false;
   bool figures = true;
   bool robot_programs = true;  // VAL3 and ROS files
+  // m added to the simulator's object margins (arm and held part to static objects) when the
+  // scene is a detected one (its objects carry a confidence): the program is verified against
+  // what the camera saw, and must still pass where the objects really are. Perception's
+  // pose errors: fuses about 2 mm at the 99th percentile, stands and holes under 0.5 mm.
+  double detection_margin = 0.003;
   VerifiedPlanningOptions planning;
 
   bool IsValid(std::string* error) const;

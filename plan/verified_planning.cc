@@ -63,6 +63,7 @@ VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
   AssemblyProblem problem;
   problem.scene = scene;
   AssemblyPlannerOptions planner_options = options.planner;
+  planner_options.centring_fingers = options.sim.world.centring_fingers;
   for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
     auto planner = AssemblyPlanner::Create(space, planner_options);
     PlanResult plan = planner->Solve(problem);

@@ -44,7 +44,9 @@ class WorldTest : public ::testing::Test {
     scene_.objects = {fuse, fuse2, small, stand};
   }
 
-  World MakeWorld() const { return World(scene_, catalogue_, tray_, 2); }
+  World MakeWorld(const WorldOptions& options = {}) const {
+    return World(scene_, catalogue_, tray_, 2, options);
+  }
   Eigen::Vector3d GraspPoint(const std::string& id) const {
     const io::SceneObject& o = *scene_.Find(id);
     return GraspPointOf(o, catalogue_.Get(o.kind));
@@ -81,14 +83,30 @@ TEST_F(WorldTest, GraspWithinToleranceCarriesThePart) {
   const int i = w.FindObject("fuse1");
   EXPECT_EQ(w.HeldBy(0), i);
   EXPECT_EQ(w.objects()[i].state, PartState::kHeld);
-  // The part keeps its place in the gripper.
+  // The centring fingers put the part's axis on the gripper's, at the height they closed
+  // on it; it keeps that place while carried.
   const Eigen::Vector3d lift(0.05, -0.02, 0.10);
-  w.MoveHeld(0, Down(g + Eigen::Vector3d(0.0015, 0, 0) + lift, 2 * kDeg));
-  EXPECT_TRUE(w.objects()[i].Bottom().isApprox(Eigen::Vector3d(0.10, 0.20, 0.0) + lift, 1e-12));
+  const Eigen::Isometry3d carried = Down(g + Eigen::Vector3d(0.0015, 0, 0) + lift, 2 * kDeg);
+  w.MoveHeld(0, carried);
+  const Eigen::Vector3d in_tcp = carried.inverse() * w.objects()[i].Bottom();
+  EXPECT_NEAR(in_tcp.head<2>().norm(), 0.0, 1e-12);
+  EXPECT_NEAR(in_tcp.z(), 0.041, 1e-4);  // the grasp point 41 mm above the bottom, 2 deg tilt
   // A second grasp with a full hand fails; another arm cannot take it either.
   EXPECT_THAT(w.Grasp(0, "fuse2", Down(GraspPoint("fuse2"))).message,
               HasSubstr("already holds fuse1"));
   EXPECT_THAT(w.Grasp(1, "fuse1", Down(g + lift)).message, HasSubstr("held by another arm"));
+}
+
+TEST_F(WorldTest, FlatFingersKeepThePartWhereItWasInTheGripper) {
+  WorldOptions flat;
+  flat.centring_fingers = false;
+  World w = MakeWorld(flat);
+  const Eigen::Vector3d g = GraspPoint("fuse1");
+  ASSERT_TRUE(w.Grasp(0, "fuse1", Down(g + Eigen::Vector3d(0.0015, 0, 0), 2 * kDeg)).ok);
+  const Eigen::Vector3d lift(0.05, -0.02, 0.10);
+  w.MoveHeld(0, Down(g + Eigen::Vector3d(0.0015, 0, 0) + lift, 2 * kDeg));
+  const int i = w.FindObject("fuse1");
+  EXPECT_TRUE(w.objects()[i].Bottom().isApprox(Eigen::Vector3d(0.10, 0.20, 0.0) + lift, 1e-12));
 }
 
 TEST_F(WorldTest, GraspOutsideToleranceFails) {
