@@ -4,6 +4,10 @@
 // cached under the build tree (every TEST runs as its own process under ctest, so without the
 // cache each would pay for babbling and training again).
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -34,8 +38,29 @@ inline std::filesystem::path ModelCacheDir() {
 // PMP's closed loop corrects), a paper-GNG map of the babbled TCPs.
 // The cache is keyed by what the models depend on: the arm, where it stands, its ranges and the
 // training recipe (`recipe`), so cells that share an arm share its models.
+// An exclusive lock on the cache while one process looks up or trains an arm's models: ctest
+// runs the planner tests in parallel, and without it every process that starts on a cold
+// cache trains the same models at the same time.
+class CacheLock {
+ public:
+  explicit CacheLock(const std::filesystem::path& dir) {
+    std::filesystem::create_directories(dir);
+    fd_ = ::open((dir / ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ >= 0) ::flock(fd_, LOCK_EX);
+  }
+  ~CacheLock() {
+    if (fd_ >= 0) ::close(fd_);  // releases the lock
+  }
+  CacheLock(const CacheLock&) = delete;
+  CacheLock& operator=(const CacheLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 inline ArmModels TrainArmModels(const hw::Arm& arm, const hw::Cell& cell,
                                 const std::string& recipe) {
+  const CacheLock lock(ModelCacheDir());
   std::ostringstream key;
   key.precision(9);
   key << recipe << arm.name() << arm.description.base_position.transpose()
