@@ -33,6 +33,13 @@ int main(int argc, char** argv) {
                        "fraction of the rated joint speeds a program may use, (0, 1]")
             ->capture_default_str();
         app.add_flag("--no-figures", no_figures, "do not write the PNG figures");
+        app.add_option("--planned-on", o.planned_scene_path,
+                       "scene the program was planned on (a detected one): the true --scene is "
+                       "run under its object ids, matched by kind and position")
+            ->transform(io::ArtifactInput());
+        app.add_option("--match-distance", o.match_distance,
+                       "largest distance of a true object from its planned-on match (m)")
+            ->capture_default_str();
         app.add_flag("--ignore-scene-digest", ignore_digest,
                      "accept a program planned for another scene");
         app.add_flag("-v,--verbose", verbose, "print the full report");

@@ -1,6 +1,10 @@
 #include "hw/sim_stage.h"
 
+#include <algorithm>
+#include <optional>
+
 #include "hw/cell.h"
+#include "hw/scene_matching.h"
 #include "hw/sim_figures.h"
 #include "io/error.h"
 #include "io/manifest.h"
@@ -18,6 +22,9 @@ bool SimStageOptions::IsValid(std::string* error) const {
   if (scene_path.empty()) return fail("scene_path: a scene file is required");
   if (program_path.empty()) return fail("program_path: a program file is required");
   if (out_dir.empty()) return fail("out_dir: an output directory is required");
+  if (!(match_distance > 0.0 && match_distance <= 0.1)) {
+    return fail("match_distance: must be in (0, 0.1] m");
+  }
   return sim.IsValid(error);
 }
 
@@ -27,22 +34,43 @@ SimulationSummary RunSimStage(const SimStageOptions& options) {
   const std::string cell_path =
       options.cell_path.empty() ? io::ReferenceCellPath() : options.cell_path;
   const Cell cell = Cell::Load(cell_path);
-  const io::Scene scene = io::ReadScene(options.scene_path, cell.catalogue());
+  io::Scene scene = io::ReadScene(options.scene_path, cell.catalogue());
   const io::Program program = io::ReadProgram(options.program_path);
+  SimOptions sim = options.sim;
+  std::optional<SceneMatch> match;
+  if (!options.planned_scene_path.empty()) {
+    const io::Scene planned = io::ReadScene(options.planned_scene_path, cell.catalogue());
+    if (sim.check_scene_digest && program.scene_sha256 != io::SceneDigest(planned)) {
+      throw Error(options.program_path + ": planned for another scene than " +
+                  options.planned_scene_path + " (scene_sha256 differs)");
+    }
+    match = MatchToPlannedScene(scene, planned, cell.catalogue(), options.match_distance);
+    scene = match->truth_as_planned;
+    sim.check_scene_digest = false;  // checked against the planned-on scene above
+  }
 
   // Claim the destination before the work, so an existing artifact fails fast.
   io::ArtifactWriter writer(options.out_dir, io::kSimReportKind, options.overwrite);
-  SimulationSummary summary = Simulate(cell, scene, program, options.sim);
+  SimulationSummary summary = Simulate(cell, scene, program, sim);
+  if (match) {
+    for (const std::string& id : match->unseen) {
+      summary.report.warnings.push_back("true object " + id + " was not in the planned-on scene");
+    }
+    for (const std::string& id : match->phantoms) {
+      summary.report.warnings.push_back("planned-on object " + id + " matches no true object");
+    }
+  }
   writer.AddInput("cell", cell_path);
   writer.AddInput("scene", options.scene_path);
   writer.AddInput("program", options.program_path);
+  if (match) writer.AddInput("planned_scene", options.planned_scene_path);
   io::WriteSimReport(writer.PathFor(io::kSimReportFileName).string(), summary.report);
   if (options.figures) {
     SimTopView(cell, scene, summary).SavePng(writer.PathFor("top_view.png").string());
     SimGantt(summary).SavePng(writer.PathFor("gantt.png").string());
   }
   io::Manifest& m = writer.manifest();
-  m.producer.options = options.sim.ToJson();
+  m.producer.options = sim.ToJson();
   m.metrics = {{"verdict", io::SimVerdictName(summary.report.verdict)},
                {"violations", summary.report.violations.size()},
                {"makespan_s", summary.report.makespan},
@@ -52,6 +80,13 @@ SimulationSummary RunSimStage(const SimStageOptions& options) {
                {"wall_time_s", summary.wall_time}};
   if (summary.report.min_arm_clearance.measured) {
     m.metrics["min_arm_clearance_m"] = summary.report.min_arm_clearance.distance;
+  }
+  if (match) {
+    m.metrics["unseen_objects"] = match->unseen.size();
+    m.metrics["phantom_objects"] = match->phantoms.size();
+    double worst = 0.0;
+    for (double d : match->distances) worst = std::max(worst, d);
+    m.metrics["match_max_distance_m"] = worst;
   }
   writer.Commit();
   return summary;

@@ -16,6 +16,11 @@ struct SimStageOptions {
   std::string out_dir;       // artifact directory to create
   bool overwrite = false;    // replace an existing artifact
   bool figures = true;       // write the PNG figures
+  // The scene the program was planned on, when it is not `scene_path` (a detected one): the
+  // program's digest is checked against it, and the true scene is simulated under its ids
+  // (hw::MatchToPlannedScene, objects matched within match_distance).
+  std::string planned_scene_path;
+  double match_distance = 0.02;  // m
   SimOptions sim;
 
   bool IsValid(std::string* error) const;

@@ -313,13 +313,17 @@ RegressProfile PinnedProfile(const std::string& name) {
          "plans/" + label,
          ""});
     // The simulator judges against the ground truth, whatever the planner saw.
-    // A program planned on a detected scene names that scene's digest, not the truth's.
+    // A program planned on a detected scene names that scene's digest and its object ids:
+    // the true objects are run under the ids of the detections they were seen as.
     const bool detected = label == "scattered-detected";
     const std::string truth = detected ? "scenes/scattered.json" : "scenes/" + label + ".json";
     std::vector<std::string> sim_args = {"--scene",   "{out}/" + truth,
                                          "--program", "{out}/plans/" + label + "/program.json",
                                          "--out",     "{out}/sim/" + label};
-    if (detected) sim_args.push_back("--ignore-scene-digest");
+    if (detected) {
+      sim_args.push_back("--planned-on");
+      sim_args.push_back("{out}/scenes/scattered.detected.json");
+    }
     p.steps.push_back({"sim/" + label, "sim", sim_args, "sim/" + label, "", {0, 3}});
   }
   return p;

@@ -212,7 +212,13 @@ TEST(ArtifactStore, AKilledWriterLeavesNoDanglingRowAndNoHalfArtifact) {
         MakeArtifact(dir.path() / name, "babble", content);
       }
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5 + rng() % 40));
+    // Kill at a random moment after the round's first artifact is whole (on a loaded machine
+    // a fixed delay could end every round before anything was written).
+    const fs::path first = dir.path() / ("k" + std::to_string(round_base));
+    for (int wait = 0; wait < 30000 && !fs::exists(first / "manifest.json"); ++wait) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(rng() % 40));
     kill(pid, SIGKILL);
     int status = 0;
     waitpid(pid, &status, 0);
