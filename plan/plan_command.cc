@@ -10,13 +10,19 @@ int main(int argc, char** argv) {
   using namespace bodyspace;
   plan::PlanStageOptions o;
   bool no_figures = false, no_robot_programs = false, verbose = false, serial = false;
+  std::string strategy = "neural";
   return io::StageMain(
       argc, argv, "plan",
       "plan every arm's pick-and-insert sub-tasks on the learnt models, verify, write programs",
       [&](CLI::App& app) -> std::function<int()> {
         app.add_option("--cell", o.cell_path, "cell file (default: the built-in reference cell)");
-        app.add_option("--models", o.models_dir, "MODELS_DIR with <arm>/body and <arm>/space")
-            ->required();
+        app.add_option("--strategy", strategy,
+                       "neural (the learnt models) or engineered (KDL on the robot descriptions, "
+                       "static zones; no models)")
+            ->check(CLI::IsMember({"neural", "engineered"}))
+            ->capture_default_str();
+        app.add_option("--models", o.models_dir,
+                       "MODELS_DIR with <arm>/body and <arm>/space (required for neural)");
         app.add_option("--scene", o.scene_path, "scene file (bodyspace.scene/1), e.g. detected")
             ->required();
         app.add_option("--out", o.out_dir, "plan directory to create")->required();
@@ -39,6 +45,10 @@ int main(int argc, char** argv) {
           o.figures = !no_figures;
           o.robot_programs = !no_robot_programs;
           o.planning.planner.serialise_all = serial;
+          o.strategy = plan::PlanStrategyFromString(strategy);
+          o.engineered.planner.cell.timing.speed_override =
+              o.planning.planner.timing.speed_override;
+          o.engineered.planner.cell.mutex_whole_cycle = serial;
           const plan::VerifiedPlan v = plan::RunPlanStage(o);
           std::cout << (verbose ? v.plan.FullReport() : v.BriefReport() + "\n");
           for (const auto& u : v.plan.unplaced) {

@@ -17,12 +17,15 @@ bool PlanStageOptions::IsValid(std::string* error) const {
     if (error != nullptr) *error = what;
     return false;
   };
-  if (models_dir.empty()) return fail("models_dir: a models directory is required");
+  if (strategy == PlanStrategy::kNeural && models_dir.empty()) {
+    return fail("models_dir: a models directory is required");
+  }
   if (scene_path.empty()) return fail("scene_path: a scene file is required");
   if (out_dir.empty()) return fail("out_dir: an output directory is required");
   if (!(detection_margin >= 0.0 && detection_margin <= 0.05)) {
     return fail("detection_margin: must be in [0, 0.05] m");
   }
+  if (strategy == PlanStrategy::kEngineered) return engineered.IsValid(error);
   return planning.IsValid(error);
 }
 
@@ -89,25 +92,31 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
       options.cell_path.empty() ? io::ReferenceCellPath() : options.cell_path;
   const hw::Cell cell = hw::Cell::Load(cell_path);
   const io::Scene scene = io::ReadScene(options.scene_path, cell.catalogue());
-  const std::vector<ArmModels> models = LoadArmModels(cell, options.models_dir);
-  const PlanningSpace space(cell, models);
+  const bool neural = options.strategy == PlanStrategy::kNeural;
+  const std::vector<ArmModels> models =
+      neural ? LoadArmModels(cell, options.models_dir) : std::vector<ArmModels>{};
   // Claim the destination before the work, so an existing artifact fails fast.
   io::ArtifactWriter writer(options.out_dir, "plan", options.overwrite);
   VerifiedPlanningOptions planning = options.planning;
+  EngineeredVerifiedOptions engineered = options.engineered;
   bool detected = false;
   for (const io::SceneObject& o : scene.objects) detected = detected || o.confidence.has_value();
   if (detected) {
-    planning.sim.arm_object_margin += options.detection_margin;
-    planning.sim.part_object_margin += options.detection_margin;
+    for (hw::SimOptions* sim : {&planning.sim, &engineered.sim}) {
+      sim->arm_object_margin += options.detection_margin;
+      sim->part_object_margin += options.detection_margin;
+    }
   }
-  VerifiedPlan v = PlanAndVerify(space, scene, planning);
+  VerifiedPlan v = neural ? PlanAndVerify(PlanningSpace(cell, models), scene, planning)
+                          : PlanAndVerifyEngineered(cell, scene, engineered);
   if (!v.verified) return v;  // the writer removes its staging directory
 
   io::WriteProgram(writer.PathFor("program.json").string(), v.plan.program);
   io::WriteFileAtomic(writer.PathFor("report.json"), PlanReportJson(v).dump(2) + "\n");
   if (options.robot_programs) {
     io::Val3Options val3;
-    val3.speed_percent = 100.0 * options.planning.planner.timing.speed_override;
+    val3.speed_percent = 100.0 * (neural ? options.planning.planner.timing.speed_override
+                                         : options.engineered.planner.cell.timing.speed_override);
     io::WriteVal3Applications(writer.PathFor("val3"), v.plan.program, val3);
     io::WriteRosTrajectories(writer.PathFor("ros"), v.plan.program);
   }
@@ -127,12 +136,14 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
   writer.AddInput("cell", cell_path);
   writer.AddInput("scene", options.scene_path);
   for (const hw::Arm& arm : cell.arms()) {
+    if (!neural) break;
     const std::filesystem::path dir = std::filesystem::path(options.models_dir) / arm.name();
     writer.AddInput(arm.name() + "/body", dir / "body");
     writer.AddInput(arm.name() + "/space", dir / "space");
   }
   io::Manifest& m = writer.manifest();
-  m.producer.options = {{"threshold_m", options.planning.planner.motion.threshold},
+  m.producer.options = {{"strategy", ToString(options.strategy)},
+                        {"threshold_m", options.planning.planner.motion.threshold},
                         {"detected_scene", detected},
                         {"detection_margin_m", detected ? options.detection_margin : 0.0},
                         {"speed_override", options.planning.planner.timing.speed_override},

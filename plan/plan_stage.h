@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "plan/planner_strategy.h"
 #include "plan/verified_planning.h"
 
 namespace bodyspace::plan {
@@ -13,7 +14,7 @@ namespace bodyspace::plan {
 // panels) and figures/gantt.png. Nothing is written when no program passes the simulator.
 struct PlanStageOptions {
   std::string cell_path;   // empty: the built-in reference cell
-  std::string models_dir;  // <arm>/body and <arm>/space for every arm of the cell
+  std::string models_dir;  // <arm>/body and <arm>/space for every arm (neural strategy only)
   std::string scene_path;  // bodyspace.scene/1
   std::string out_dir;     // artifact directory to create
   bool overwrite = false;
@@ -25,6 +26,9 @@ struct PlanStageOptions {
   // pose errors: fuses about 2 mm at the 99th percentile, stands and holes under 0.5 mm.
   double detection_margin = 0.003;
   VerifiedPlanningOptions planning;
+  // kEngineered: the baseline on the true robot descriptions (no models are read).
+  PlanStrategy strategy = PlanStrategy::kNeural;
+  EngineeredVerifiedOptions engineered;
 
   bool IsValid(std::string* error) const;
 };

@@ -1,0 +1,60 @@
+#include <iostream>
+#include <sstream>
+
+#include "datasets/scene_generator.h"
+#include "io/stage.h"
+#include "plan/plan_bench.h"
+
+// `bodyspace bench plan`: the planner benchmark of issue 8 (neural, engineered, exact on the
+// same scenes). Exit status: 0 written; 1 unreadable input or a failed write; 2 bad flags.
+int main(int argc, char** argv) {
+  using namespace bodyspace;
+  plan::PlanBenchOptions o;
+  std::string kinds = "all";
+  bool no_figures = false, no_exact = false;
+  return io::StageMain(
+      argc, argv, "bench",
+      "benchmarks: 'plan' runs the neural, engineered and exact planners on the same scenes",
+      [&](CLI::App& app) -> std::function<int()> {
+        app.require_subcommand(1);
+        CLI::App* plan = app.add_subcommand(
+            "plan", "neural vs engineered vs exact on every layout kind and seed");
+        plan->add_option("--kinds", kinds,
+                         "comma-separated layout kinds, or 'all' (structured, scattered, "
+                         "redundant, cooperation, two-types)")
+            ->capture_default_str();
+        plan->add_option("--seeds", o.seeds, "seeds per kind")->capture_default_str();
+        plan->add_option("--first-seed", o.first_seed, "first seed")->capture_default_str();
+        plan->add_option("--models", o.models_dir,
+                         "MODELS_DIR with <arm>/body and <arm>/space (without: no neural runs)");
+        plan->add_option("--cell", o.cell_path, "cell file (default: the built-in reference cell)");
+        plan->add_option("--out", o.out_dir, "bench directory to create")->required();
+        plan->add_flag("--overwrite", o.overwrite, "replace an existing bench directory");
+        plan->add_option("--exact-time-limit", o.exact.time_limit,
+                         "seconds of branch and bound per scene before it reports a timeout")
+            ->capture_default_str();
+        plan->add_option("--exact-max-parts", o.exact.max_parts,
+                         "largest layout (fuses) the exact reference is run on")
+            ->capture_default_str();
+        plan->add_flag("--no-exact", no_exact, "do not run the exact reference");
+        plan->add_flag("--no-figures", no_figures, "do not write the box plots");
+        return [&]() {
+          o.figures = !no_figures;
+          o.run_exact = !no_exact;
+          if (kinds != "all") {
+            o.kinds.clear();
+            std::stringstream list(kinds);
+            for (std::string k; std::getline(list, k, ',');) {
+              o.kinds.push_back(datasets::LayoutKindFromString(k));
+            }
+          }
+          const plan::PlanBenchSummary s = plan::RunPlanBench(o);
+          if (s.status != plan::PlanBenchStatus::kSuccess) {
+            std::cerr << "bodyspace bench plan: " << s.message << "\n";
+            return 2;
+          }
+          std::cout << s.BriefReport() << "\n" << s.FullReport() << "wrote " << o.out_dir << "\n";
+          return 0;
+        };
+      });
+}

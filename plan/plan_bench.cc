@@ -1,0 +1,432 @@
+#include "plan/plan_bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+#include "hw/sim.h"
+#include "io/atomic_file.h"
+#include "io/error.h"
+#include "io/manifest.h"
+#include "io/plot.h"
+#include "io/progress.h"
+#include "plan/arm_models.h"
+
+namespace bodyspace::plan {
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double Quantile(std::vector<double> v, double p) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double x = p * (v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(std::floor(x));
+  const std::size_t j = std::min(v.size() - 1, i + 1);
+  return v[i] + (x - i) * (v[j] - v[i]);
+}
+
+// The simulator's numbers of an accepted (or rejected) program.
+void FromSimulation(const hw::SimulationSummary& sim, PlanBenchRun* r) {
+  const io::SimReport& report = sim.report;
+  r->verdict = sim.BriefReport();
+  r->inserted = report.parts_inserted;
+  r->completed = report.assemblies_completed;
+  r->makespan = report.makespan;
+  r->min_clearance = report.min_arm_clearance.measured ? report.min_arm_clearance.distance : 0.0;
+  r->busy_share.clear();
+  for (const io::SimArmRecord& a : report.arms) {
+    r->busy_share.push_back(report.makespan > 0.0 ? a.busy / report.makespan : 0.0);
+  }
+}
+
+void FromPlan(const VerifiedPlan& v, PlanBenchRun* r) {
+  r->ran = true;
+  r->verified = v.verified;
+  r->waits = v.plan.waits;
+  r->relocations = v.plan.relocations;
+  r->planning_time = v.total_time;
+  if (v.verified) {
+    FromSimulation(v.verification, r);
+  } else {
+    r->verdict = v.plan.message;
+  }
+}
+
+std::string Fixed(double x, int digits = 2) {
+  if (!std::isfinite(x)) return "-";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << x;
+  return s.str();
+}
+
+// A box plot: per group the box from the first to the third quartile, the median, whiskers to
+// the extremes.
+void BoxPlot(const std::vector<std::string>& labels, const std::vector<std::vector<double>>& groups,
+             const io::FigureOptions& options, const std::string& path,
+             std::optional<double> reference = std::nullopt) {
+  io::Figure f(options);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& g : groups) {
+    for (double v : g) lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  if (!std::isfinite(lo)) lo = 0.0, hi = 1.0;
+  if (reference) lo = std::min(lo, *reference), hi = std::max(hi, *reference);
+  const double pad = 0.08 * std::max(hi - lo, 1e-3);
+  f.SetXRange(-0.5, static_cast<double>(groups.size()) - 0.5);
+  f.SetYRange(lo - pad, hi + pad);
+  for (std::size_t i = 0; i < groups.size(); ++i) {
+    const io::Color c = io::PaletteColor(static_cast<int>(i));
+    const double x = static_cast<double>(i);
+    if (!groups[i].empty()) {
+      const double q1 = Quantile(groups[i], 0.25), q2 = Quantile(groups[i], 0.5),
+                   q3 = Quantile(groups[i], 0.75);
+      const double mn = Quantile(groups[i], 0.0), mx = Quantile(groups[i], 1.0);
+      f.AddRect(x - 0.25, q1, x + 0.25, std::max(q3, q1 + 1e-6), c, labels[i]);
+      f.AddSegment(x - 0.25, q2, x + 0.25, q2, {0, 0, 0}, 3);
+      f.AddSegment(x, mn, x, q1, {0, 0, 0}, 1);
+      f.AddSegment(x, q3, x, mx, {0, 0, 0}, 1);
+      f.AddSegment(x - 0.1, mn, x + 0.1, mn, {0, 0, 0}, 1);
+      f.AddSegment(x - 0.1, mx, x + 0.1, mx, {0, 0, 0}, 1);
+    }
+    f.AddText(x - 0.3, lo - 0.6 * pad, labels[i] + " (" + std::to_string(groups[i].size()) + ")");
+  }
+  if (reference) f.AddHorizontalLine(*reference, {120, 120, 120}, "optimal");
+  f.SavePng(path);
+}
+
+const char* kStrategies[] = {"neural", "engineered", "exact"};
+
+}  // namespace
+
+bool PlanBenchOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error != nullptr) *error = what;
+    return false;
+  };
+  if (kinds.empty()) return fail("kinds: at least one layout kind");
+  for (datasets::LayoutKind k : kinds) {
+    if (k == datasets::LayoutKind::kRandom)
+      return fail("kinds: 'random' needs counts; not benched");
+  }
+  if (seeds < 1) return fail("seeds: must be >= 1, got " + std::to_string(seeds));
+  if (out_dir.empty()) return fail("out_dir: an output directory is required");
+  std::string nested;
+  if (!neural.IsValid(&nested)) return fail("neural." + nested);
+  if (!engineered.IsValid(&nested)) return fail("engineered." + nested);
+  if (!exact.IsValid(&nested)) return fail("exact." + nested);
+  return true;
+}
+
+nlohmann::json PlanBenchRun::ToJson() const {
+  return {{"kind", kind},
+          {"seed", seed},
+          {"strategy", strategy},
+          {"ran", ran},
+          {"verified", verified},
+          {"verdict", verdict},
+          {"note", note},
+          {"parts", parts},
+          {"parts_inserted", inserted},
+          {"assemblies_completed", completed},
+          {"waits", waits},
+          {"relocations", relocations},
+          {"makespan_s", makespan},
+          {"makespan_over_optimal", ratio > 0.0 ? nlohmann::json(ratio) : nlohmann::json(nullptr)},
+          {"planning_time_s", planning_time},
+          {"min_arm_clearance_m", min_clearance},
+          {"busy_share", busy_share},
+          {"proven_optimal", proven}};
+}
+
+std::string PlanBenchSummary::BriefReport() const {
+  std::ostringstream s;
+  s.precision(3);
+  s << "bench plan: " << runs.size() << " runs in " << wall_time << " s";
+  if (!message.empty()) s << "; " << message;
+  return s.str();
+}
+
+std::string PlanBenchSummary::FullReport() const {
+  std::ostringstream s;
+  for (const auto& [kind, per] : aggregates.items()) {
+    s << "\n### " << kind << "\n\n";
+    s << "| planner | completed / possible | inserted | makespan (s, median) | makespan / optimal "
+         "(median) | waits (median) | relocations | busy share per arm (median) | min clearance "
+         "(mm) | planning time (s, median) | verdict |\n";
+    s << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const char* name : kStrategies) {
+      if (!per.contains(name)) continue;
+      const nlohmann::json& a = per[name];
+      std::string busy;
+      for (const auto& b : a["busy_share_median"]) {
+        busy += (busy.empty() ? "" : " / ") + Fixed(b.get<double>());
+      }
+      s << "| " << name << " | " << a["completed"].get<int>() << " / " << a["possible"].get<int>()
+        << " | " << a["inserted"].get<int>() << " | " << Fixed(a["makespan_median_s"].get<double>())
+        << " | " << Fixed(a["ratio_median"].get<double>(), 3) << " (" << a["ratio_count"].get<int>()
+        << ") | " << Fixed(a["waits_median"].get<double>(), 1) << " | "
+        << a["relocations"].get<int>() << " | " << (busy.empty() ? "-" : busy) << " | "
+        << Fixed(a["min_clearance_m"].get<double>() * 1e3, 1) << " | "
+        << Fixed(a["planning_time_median_s"].get<double>(), 3) << " | " << a["verified"].get<int>()
+        << "/" << a["runs"].get<int>() << " passed |\n";
+    }
+    if (per.contains("floors")) {
+      s << "\nFloors: ";
+      for (const auto& [floor, ok] : per["floors"].items()) {
+        s << floor << " " << (ok.is_null() ? "n/a" : ok.get<bool>() ? "met" : "MISSED") << "; ";
+      }
+      s << "\n";
+    }
+  }
+  return s.str();
+}
+
+PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  PlanBenchSummary summary;
+  std::string error;
+  if (!options.IsValid(&error)) {
+    summary.status = PlanBenchStatus::kInvalidOptions;
+    summary.message = error;
+    return summary;
+  }
+  const std::string cell_path =
+      options.cell_path.empty() ? io::ReferenceCellPath() : options.cell_path;
+  const hw::Cell cell = hw::Cell::Load(cell_path);
+  const bool neural = !options.models_dir.empty();
+  const std::vector<ArmModels> models =
+      neural ? LoadArmModels(cell, options.models_dir) : std::vector<ArmModels>{};
+  std::unique_ptr<PlanningSpace> space;
+  if (neural) space = std::make_unique<PlanningSpace>(cell, models);
+  io::ArtifactWriter writer(options.out_dir, "bench-plan", options.overwrite);
+
+  const int total = static_cast<int>(options.kinds.size()) * options.seeds;
+  io::Progress progress("bench plan", total);
+  int done = 0;
+  for (datasets::LayoutKind kind : options.kinds) {
+    for (int k = 0; k < options.seeds; ++k) {
+      const unsigned seed = options.first_seed + static_cast<unsigned>(k);
+      datasets::SceneOptions so;
+      so.kind = kind;
+      so.seed = seed;
+      io::Scene scene;
+      const datasets::SceneSummary layout = datasets::GenerateScene(cell, so, &scene);
+      PlanBenchRun base;
+      base.kind = datasets::ToString(kind);
+      base.seed = seed;
+      if (layout.success) {
+        for (const io::SceneObject& o : scene.objects)
+          base.parts += !cell.catalogue().Get(o.kind).IsStand();
+      }
+      std::vector<PlanBenchRun> runs;
+      for (const char* name : kStrategies) {
+        PlanBenchRun r = base;
+        r.strategy = name;
+        if (!layout.success) {
+          r.note = "no layout: " + layout.message;
+          runs.push_back(r);
+          continue;
+        }
+        const std::string strategy = name;
+        if (strategy == "neural") {
+          if (!neural) {
+            r.note = "no models given";
+          } else {
+            FromPlan(PlanAndVerify(*space, scene, options.neural), &r);
+          }
+        } else if (strategy == "engineered") {
+          FromPlan(PlanAndVerifyEngineered(cell, scene, options.engineered), &r);
+        } else if (options.run_exact) {
+          const ExactSummary e = SolveExact(cell, scene, options.exact);
+          r.note = e.BriefReport();
+          r.planning_time = e.search_time;
+          if (e.status == ExactStatus::kOptimal || e.status == ExactStatus::kTimeout) {
+            r.ran = true;
+            r.proven = e.proven();
+            r.relocations = e.plan.relocations;
+            r.waits = e.plan.waits;
+            const hw::SimulationSummary sim =
+                hw::Simulate(cell, scene, e.plan.program, options.engineered.sim);
+            r.verified = sim.ok();
+            FromSimulation(sim, &r);
+          }
+        }
+        runs.push_back(r);
+      }
+      // Ratios to the proven optimum, for runs that did as much as it.
+      const PlanBenchRun& exact = runs[2];
+      if (exact.ran && exact.verified && exact.proven && exact.makespan > 0.0) {
+        for (PlanBenchRun& r : runs) {
+          if (r.ran && r.verified && r.inserted == exact.inserted && r.completed == exact.completed)
+            r.ratio = r.makespan / exact.makespan;
+        }
+      }
+      summary.runs.insert(summary.runs.end(), runs.begin(), runs.end());
+      ++done;
+      std::ostringstream note;
+      note << base.kind << " seed " << seed;
+      progress.Update(done, note.str());
+    }
+  }
+  progress.Finish();
+
+  // Aggregates per kind and strategy.
+  nlohmann::json aggregates = nlohmann::json::object();
+  std::map<std::string, std::vector<std::vector<double>>> makespans;
+  std::map<std::string, std::vector<double>> ratios;
+  for (datasets::LayoutKind kind : options.kinds) {
+    const std::string kname = datasets::ToString(kind);
+    // Possible per seed: what the exact reference proved, else the best any planner did.
+    std::map<unsigned, int> possible;
+    for (const PlanBenchRun& r : summary.runs) {
+      if (r.kind != kname) continue;
+      int& p = possible[r.seed];
+      if (r.strategy == "exact" && r.proven && r.verified) {
+        p = std::max(p, r.completed);
+      } else if (r.verified) {
+        p = std::max(p, r.completed);
+      }
+    }
+    int possible_sum = 0;
+    for (const auto& [seed, p] : possible) possible_sum += p;
+    nlohmann::json per = nlohmann::json::object();
+    std::map<std::string, std::map<unsigned, int>> completed_by;
+    for (const char* name : kStrategies) {
+      std::vector<double> ms, ratio, waits, plan_s, clearance;
+      std::vector<std::vector<double>> busy;
+      int runs = 0, verified = 0, completed = 0, inserted = 0, relocations = 0;
+      for (const PlanBenchRun& r : summary.runs) {
+        if (r.kind != kname || r.strategy != name || !r.ran) continue;
+        ++runs;
+        completed_by[name][r.seed] = r.verified ? r.completed : 0;
+        plan_s.push_back(r.planning_time);
+        if (!r.verified) continue;
+        ++verified;
+        completed += r.completed;
+        inserted += r.inserted;
+        relocations += r.relocations;
+        ms.push_back(r.makespan);
+        waits.push_back(r.waits);
+        if (r.ratio > 0.0) ratio.push_back(r.ratio);
+        if (r.min_clearance > 0.0) clearance.push_back(r.min_clearance);
+        busy.resize(std::max(busy.size(), r.busy_share.size()));
+        for (std::size_t a = 0; a < r.busy_share.size(); ++a) busy[a].push_back(r.busy_share[a]);
+      }
+      if (runs == 0) continue;
+      nlohmann::json busy_median = nlohmann::json::array();
+      for (const auto& b : busy) busy_median.push_back(Median(b));
+      per[name] = {
+          {"runs", runs},
+          {"verified", verified},
+          {"completed", completed},
+          {"possible", possible_sum},
+          {"inserted", inserted},
+          {"relocations", relocations},
+          {"makespan_median_s", Median(ms)},
+          {"ratio_median", Median(ratio)},
+          {"ratio_count", ratio.size()},
+          {"waits_median", Median(waits)},
+          {"busy_share_median", busy_median},
+          {"min_clearance_m",
+           clearance.empty() ? 0.0 : *std::min_element(clearance.begin(), clearance.end())},
+          {"planning_time_median_s", Median(plan_s)}};
+      makespans[kname].push_back(ms);
+      ratios[name].insert(ratios[name].end(), ratio.begin(), ratio.end());
+    }
+    // The floors of issue 8 for this kind.
+    if (per.contains("neural")) {
+      nlohmann::json floors = nlohmann::json::object();
+      auto seeds_below = [&](const std::string& other) {
+        int below = 0;
+        for (const auto& [seed, c] : completed_by["neural"]) {
+          if (completed_by[other].count(seed) && c < completed_by[other][seed]) ++below;
+        }
+        return below;
+      };
+      floors["completes_as_many_as_engineered"] =
+          per.contains("engineered") ? nlohmann::json(seeds_below("engineered") == 0)
+                                     : nlohmann::json();
+      floors["completes_as_many_as_exact"] =
+          per.contains("exact") ? nlohmann::json(seeds_below("exact") == 0) : nlohmann::json();
+      const double r = per["neural"]["ratio_median"].get<double>();
+      floors["median_ratio_within_1.15"] =
+          std::isfinite(r) ? nlohmann::json(r <= 1.15) : nlohmann::json();
+      if (per.contains("engineered")) {
+        const double mn = per["neural"]["makespan_median_s"].get<double>();
+        const double me = per["engineered"]["makespan_median_s"].get<double>();
+        floors["median_makespan_not_above_engineered"] =
+            std::isfinite(mn) && std::isfinite(me) ? nlohmann::json(mn <= me) : nlohmann::json();
+      }
+      per["floors"] = floors;
+      per["neural"]["seeds_completing_fewer_than_engineered"] = seeds_below("engineered");
+      per["neural"]["seeds_completing_fewer_than_exact"] = seeds_below("exact");
+    }
+    aggregates[kname] = per;
+  }
+  summary.aggregates = aggregates;
+  summary.status = PlanBenchStatus::kSuccess;
+  summary.wall_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  nlohmann::json runs = nlohmann::json::array();
+  for (const PlanBenchRun& r : summary.runs) runs.push_back(r.ToJson());
+  nlohmann::json results = {{"format", "bodyspace.bench-plan/1"},
+                            {"code_version", io::CodeVersion()},
+                            {"seeds", options.seeds},
+                            {"first_seed", options.first_seed},
+                            {"neural", neural},
+                            {"exact_time_limit_s", options.exact.time_limit},
+                            {"wall_time_s", summary.wall_time},
+                            {"aggregates", aggregates},
+                            {"runs", runs}};
+  io::WriteFileAtomic(writer.PathFor("results.json"), results.dump(2) + "\n");
+  std::ostringstream md;
+  md << "# bodyspace bench plan\n\n"
+     << "Code " << io::CodeVersion() << ", " << options.seeds << " seeds per kind (from "
+     << options.first_seed << "), exact time limit " << options.exact.time_limit << " s, "
+     << Fixed(summary.wall_time, 0) << " s in all.\n\n"
+     << "completed / possible: stands completed (simulator) over the seeds / what the exact "
+        "reference proved possible (else the best any planner did). makespan / optimal: only "
+        "runs that did as much as the proven optimum (their count in brackets). The exact "
+        "reference uses the engineered cell's motion-time model (KDL, static zones, mutex band, "
+        "hand-over spot).\n"
+     << summary.FullReport();
+  io::WriteFileAtomic(writer.PathFor("results.md"), md.str());
+  if (options.figures) {
+    std::filesystem::create_directories(writer.PathFor("figures"));
+    for (const auto& [kname, groups] : makespans) {
+      std::vector<std::string> labels;
+      for (const char* name : kStrategies) {
+        if (aggregates[kname].contains(name)) labels.push_back(name);
+      }
+      io::FigureOptions fo;
+      fo.title = "makespan, " + kname;
+      fo.y_label = "makespan (s)";
+      BoxPlot(labels, groups, fo, writer.PathFor("figures/makespan_" + kname + ".png").string());
+    }
+    std::vector<std::string> labels;
+    std::vector<std::vector<double>> groups;
+    for (const char* name : {"neural", "engineered"}) {
+      if (ratios.count(name)) labels.push_back(name), groups.push_back(ratios[name]);
+    }
+    io::FigureOptions fo;
+    fo.title = "makespan / proven optimum, all kinds";
+    fo.y_label = "ratio";
+    BoxPlot(labels, groups, fo, writer.PathFor("figures/ratio.png").string(), 1.0);
+  }
+  writer.AddInput("cell", cell_path);
+  writer.manifest().metrics = {{"runs", summary.runs.size()}, {"wall_time_s", summary.wall_time}};
+  writer.Commit();
+  return summary;
+}
+
+}  // namespace bodyspace::plan

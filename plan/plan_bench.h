@@ -1,0 +1,82 @@
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "datasets/scene_generator.h"
+#include "plan/exact_scheduler.h"
+#include "plan/planner_strategy.h"
+#include "plan/verified_planning.h"
+
+namespace bodyspace::plan {
+
+// `bodyspace bench plan` (issue 8): for every layout kind and seed, the neural framework, the
+// engineered baseline and the exact reference on the same scene and cell. Every program is the
+// one the planner hands out after the cell simulator accepted it; the exact schedule's program
+// is simulated too. Writes a "bench-plan" artifact: results.json (every run and the per-kind
+// aggregates), results.md (a table per kind and the floors) and box plots
+// (figures/makespan_<kind>.png, figures/ratio.png).
+struct PlanBenchOptions {
+  std::string cell_path;   // empty: the built-in reference cell
+  std::string models_dir;  // <arm>/body and <arm>/space; empty: the neural planner is not run
+  std::vector<datasets::LayoutKind> kinds = {
+      datasets::LayoutKind::kStructured, datasets::LayoutKind::kScattered,
+      datasets::LayoutKind::kRedundant, datasets::LayoutKind::kCooperation,
+      datasets::LayoutKind::kTwoTypes};
+  int seeds = 20;           // seeds per kind
+  unsigned first_seed = 1;  // seeds first_seed .. first_seed + seeds - 1
+  std::string out_dir;
+  bool overwrite = false;
+  bool figures = true;
+  bool run_exact = true;
+  VerifiedPlanningOptions neural;
+  EngineeredVerifiedOptions engineered;
+  ExactSchedulerOptions exact = [] {
+    ExactSchedulerOptions o;
+    o.time_limit = 10.0;
+    return o;
+  }();
+
+  bool IsValid(std::string* error) const;
+};
+
+// One planner on one scene.
+struct PlanBenchRun {
+  std::string kind;
+  unsigned seed = 0;
+  std::string strategy;   // "neural", "engineered", "exact"
+  bool ran = false;       // false: not applicable (see note)
+  bool verified = false;  // the cell simulator accepted the program
+  std::string verdict;    // the simulator's brief report, or why nothing ran
+  std::string note;
+  int parts = 0;
+  int inserted = 0;   // parts in holes at the end (simulator)
+  int completed = 0;  // stands completed (simulator)
+  int waits = 0;
+  int relocations = 0;
+  double makespan = 0.0;           // s as executed
+  double ratio = 0.0;              // makespan / proven optimal (0 when there is none)
+  double planning_time = 0.0;      // s, planning and verifying (exact: search)
+  double min_clearance = 0.0;      // m between arms (simulator; 0 when not measured)
+  std::vector<double> busy_share;  // per arm, busy / makespan
+  bool proven = false;             // exact: optimality proven
+  nlohmann::json ToJson() const;
+};
+
+enum class PlanBenchStatus { kNotRun, kSuccess, kInvalidOptions };
+
+struct PlanBenchSummary {
+  PlanBenchStatus status = PlanBenchStatus::kNotRun;
+  std::string message;
+  std::vector<PlanBenchRun> runs;
+  nlohmann::json aggregates;  // per kind and strategy
+  double wall_time = 0.0;
+  std::string BriefReport() const;
+  std::string FullReport() const;  // the markdown tables of results.md
+};
+
+// Throws Error when the cell or the models cannot be read or the output cannot be written.
+PlanBenchSummary RunPlanBench(const PlanBenchOptions& options);
+
+}  // namespace bodyspace::plan

@@ -1,0 +1,43 @@
+#pragma once
+
+#include <string>
+
+#include "hw/cell.h"
+#include "hw/sim.h"
+#include "io/scene.h"
+#include "plan/engineered_planner.h"
+#include "plan/verified_planning.h"
+
+namespace bodyspace::plan {
+
+// Which planner `bodyspace plan` runs: the paper's neural framework on the learnt models
+// (plan/event_driven_planner.h) or the engineered baseline on the true robot descriptions
+// (plan/engineered_planner.h). Both hand out only programs the cell simulator accepts.
+enum class PlanStrategy { kNeural, kEngineered };
+const char* ToString(PlanStrategy strategy);
+// "neural" or "engineered"; throws Error naming the known ones otherwise.
+PlanStrategy PlanStrategyFromString(const std::string& name);
+
+// Verification of the engineered baseline, as PlanAndVerify does for the neural planner: the
+// program runs through hw::Simulate; when it is rejected the planner re-plans with every
+// sub-task holding the mutex for its whole cycle, then without the sub-task the first
+// violation lies in, until a program passes or nothing is left to try.
+struct EngineeredVerifiedOptions {
+  EngineeredPlannerOptions planner;
+  hw::SimOptions sim = [] {
+    hw::SimOptions o;
+    o.record_traces = false;
+    return o;
+  }();
+  int max_attempts = 16;
+
+  bool IsValid(std::string* error) const;
+};
+
+VerifiedPlan PlanAndVerifyEngineered(const hw::Cell& cell, const io::Scene& scene,
+                                     const EngineeredVerifiedOptions& options = {});
+
+// The sub-task a simulator violation lies in (nullptr when none).
+const SubTask* ViolatingSubTask(const PlanResult& plan, const io::SimViolation& violation);
+
+}  // namespace bodyspace::plan
