@@ -31,7 +31,7 @@ demo: build
 
 bench: build
 	@cmake --build $(BUILD_DIR) -j $(JOBS) --target benchmarks
-	@echo "benchmarks built in $(BUILD_DIR)/bin (bodyspace-bench-*)"
+	@.ci/bench $(BUILD_DIR) bench_out
 
 cli-doc: build
 	@.ci/cli-doc $(BUILD_DIR) --write notebooks_docs/cli.md

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
         app.require_subcommand(1);
         CLI::App* plan = app.add_subcommand(
             "plan", "neural vs engineered vs exact on every layout kind and seed");
+        plan->fallthrough();  // --store and the other common flags after the subcommand
         plan->add_option("--kinds", kinds,
                          "comma-separated layout kinds, or 'all' (structured, scattered, "
                          "redundant, cooperation, two-types)")
