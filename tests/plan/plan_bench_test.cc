@@ -1,0 +1,57 @@
+// `bodyspace bench plan` on one scene: results.json, results.md and the box plots.
+#include "plan/plan_bench.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "io/manifest.h"
+#include "tests/io/test_dir.h"
+
+namespace bodyspace::plan {
+namespace {
+
+TEST(PlanBench, WritesResultsForEveryPlannerThatRan) {
+  bodyspace::testing::TestDir dir;
+  PlanBenchOptions o;
+  o.kinds = {datasets::LayoutKind::kStructured};
+  o.seeds = 1;
+  o.first_seed = 101;
+  o.out_dir = dir / "bench";
+  o.exact.time_limit = 3.0;
+  const PlanBenchSummary s = RunPlanBench(o);
+  ASSERT_EQ(s.status, PlanBenchStatus::kSuccess) << s.message;
+  ASSERT_EQ(s.runs.size(), 3u);  // neural (not run: no models), engineered, exact
+  EXPECT_FALSE(s.runs[0].ran);
+  EXPECT_TRUE(s.runs[1].ran);
+  EXPECT_TRUE(s.runs[1].verified) << s.runs[1].verdict;
+  EXPECT_TRUE(s.runs[2].ran) << s.runs[2].note;
+  EXPECT_TRUE(s.runs[2].verified) << s.runs[2].verdict;
+  // The exact reference is never slower than the baseline that is one point of its space.
+  if (s.runs[2].proven && s.runs[1].completed == s.runs[2].completed) {
+    EXPECT_GE(s.runs[1].ratio, 1.0 - 1e-6);
+  }
+  const std::filesystem::path out = o.out_dir;
+  io::ReadAndVerifyArtifact(out, "bench-plan");
+  std::ifstream in(out / "results.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["format"], "bodyspace.bench-plan/1");
+  EXPECT_EQ(j["runs"].size(), 3u);
+  EXPECT_TRUE(j["aggregates"]["structured"].contains("engineered"));
+  EXPECT_TRUE(std::filesystem::exists(out / "results.md"));
+  EXPECT_TRUE(std::filesystem::exists(out / "figures" / "makespan_structured.png"));
+  EXPECT_TRUE(std::filesystem::exists(out / "figures" / "ratio.png"));
+}
+
+TEST(PlanBench, OptionsAreValidated) {
+  PlanBenchOptions o;
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));  // no output directory
+  o.out_dir = "x";
+  o.seeds = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("seeds"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace bodyspace::plan
