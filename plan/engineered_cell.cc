@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "hw/reachability.h"
 #include "hw/world.h"
 #include "io/error.h"
 
@@ -34,7 +35,11 @@ bool EngineeredCellOptions::IsValid(std::string* error) const {
   if (!(approach_height > 0.0 && approach_height <= 0.3)) {
     return fail("approach_height: must be in (0, 0.3] m, got " + std::to_string(approach_height));
   }
-  if (!(line_step > 0.0 && line_step <= approach_height)) {
+  if (!(min_approach_height > 0.0 && min_approach_height <= approach_height)) {
+    return fail("min_approach_height: must be in (0, approach_height] m, got " +
+                std::to_string(min_approach_height));
+  }
+  if (!(line_step > 0.0 && line_step <= min_approach_height)) {
     return fail("line_step: must be in (0, approach_height] m, got " + std::to_string(line_step));
   }
   if (!(release_lift >= 0.0 && release_lift < 0.002)) {
@@ -126,6 +131,31 @@ bool EngineeredCell::InBand(const Eigen::Vector3d& p) const {
   std::sort(d.begin(), d.end());
   if (d[1] - d[0] < options_.shared_band_width) return true;
   return handover_ && (p.head<2>() - *handover_).norm() < 0.05;
+}
+
+bool EngineeredCell::OutOfOwnZone(int a, const hw::Joints& q) const {
+  const hw::Arm& arm = cell_.arms()[a];
+  hw::RobotModel::Frames frames;
+  arm.model.ForwardKinematics(q, &frames);
+  // The elbow (link_3), the wrist (link_5) and the TCP.
+  for (int f : {3, hw::RobotModel::kWristFrame, hw::RobotModel::kTcpFrame}) {
+    const Eigen::Vector3d p = arm.world_from_base * frames[f].translation();
+    if (InBand(p)) return true;
+    int nearest = -1;
+    double best = std::numeric_limits<double>::infinity();
+    for (int b = 0; b < num_arms(); ++b) {
+      const double d = (p.head<2>() - Station(cell_.arms()[b])).norm();
+      if (d < best) best = d, nearest = b;
+    }
+    if (nearest != a) return true;
+  }
+  return false;
+}
+
+std::string EngineeredCell::ReachWhy(int a, int part) {
+  const Part& p = parts_[part];
+  const LinePath& line = Line(a, p.grasp, p.jaw_yaw);
+  return line.ok ? std::string() : line.why;
 }
 
 bool EngineeredCell::Usable(int a, const Eigen::Vector3d& p, int owner) const {
@@ -313,31 +343,38 @@ const EngineeredCell::LinePath& EngineeredCell::Line(int a, const Eigen::Vector3
   if (it != lines_.end()) return it->second;
   LinePath line;
   const hw::Arm& arm = cell_.arms()[a];
-  const Eigen::Vector3d above = point + Eigen::Vector3d(0, 0, options_.approach_height);
-  const KdlIkResult top = kdl_[a]->SolveTopDown(above, arm.home());
   // The TCP lies on j6's axis for both reference arms: j6 then turns the jaws without moving
   // the TCP or the tool axis, so it is set once for the whole line.
   const bool j6_free = arm.model.reach_geometry().tcp_on_wrist_axis;
-  if (!top.ok()) {
-    line.why =
-        std::string("KDL finds no top-down solution above it (") + ToString(top.status) + ")";
-  } else {
+  // The full approach height first; lower ones at the edge of the arm's reach.
+  for (double height = options_.approach_height;
+       height >= options_.min_approach_height - 1e-9 && !line.ok; height -= 0.02) {
+    const Eigen::Vector3d above = point + Eigen::Vector3d(0, 0, height);
+    const KdlIkResult top = kdl_[a]->SolveTopDown(above, arm.home());
+    if (!top.ok()) {
+      line.why = std::string("KDL finds no top-down solution ") +
+                 std::to_string(static_cast<int>(std::lround(height * 1e3))) + " mm above it (" +
+                 ToString(top.status) + ")";
+      continue;
+    }
     line.above = top.q;
     if (j6_free) line.above[5] = J6ForJawYaw(a, top.q, jaw_yaw);
-    const int n =
-        std::max(1, static_cast<int>(std::ceil(options_.approach_height / options_.line_step)));
+    const int n = std::max(1, static_cast<int>(std::ceil(height / options_.line_step)));
     hw::Joints prev = line.above;
     line.ok = true;
+    line.down.clear();
     for (int k = 1; k <= n; ++k) {
       const Eigen::Vector3d p = above - (static_cast<double>(k) / n) * (above - point);
       const KdlIkResult r = kdl_[a]->SolveTopDown(p, prev);
       hw::Joints q = r.q;
       if (j6_free) q[5] = line.above[5];
-      if (!r.ok() || (q - prev).cwiseAbs().maxCoeff() > 0.3) {
+      const bool table_ok = hw::TableClearance(arm, q) >= options_.ik.table_clearance;
+      if (!r.ok() || !table_ok || (q - prev).cwiseAbs().maxCoeff() > 0.3) {
         std::ostringstream why;
         why.precision(3);
         why << "KDL finds no continuous vertical line down to it (at " << (p.z() - point.z()) * 1e3
-            << " mm above: " << ToString(r.status) << ")";
+            << " mm above: "
+            << (table_ok ? ToString(r.status) : "the gripper turned into the table") << ")";
         line.ok = false;
         line.why = why.str();
         line.down.clear();
@@ -347,6 +384,7 @@ const EngineeredCell::LinePath& EngineeredCell::Line(int a, const Eigen::Vector3
       prev = q;
     }
   }
+  if (line.ok) line.why.clear();
   return lines_.emplace(key, std::move(line)).first->second;
 }
 
@@ -416,7 +454,7 @@ const MotionCycle* EngineeredCell::Cycle(const CellTask& task, bool pickup_leg, 
     for (const hw::Joints& q : path) {
       for (int k = 0; k <= 8; ++k) {
         const hw::Joints x = prev + (k / 8.0) * (q - prev);
-        if (InBand(kdl_[a]->TcpInWorld(x))) return true;
+        if (OutOfOwnZone(a, x)) return true;
       }
       prev = q;
     }
@@ -435,7 +473,7 @@ const MotionCycle* EngineeredCell::Cycle(const CellTask& task, bool pickup_leg, 
     CycleStep s;
     s.type = type;
     s.tcp = tcp;
-    s.in_band = InBand(tcp);
+    s.in_band = OutOfOwnZone(a, here);
     s.duration = options_.gripper_time;
     c->steps.push_back(std::move(s));
   };

@@ -24,8 +24,10 @@ namespace bodyspace::plan {
 //    reach it; it lies in the shared band when the distances of the two nearest bases differ by
 //    less than shared_band_width. An arm works only in its own zone and in the band.
 //  - Interlock: the band is one mutex zone. A sub-task acquires it before its first motion that
-//    has the TCP in the band (waiting where it stands, outside) and releases it at the end of
-//    its last such motion; grants are first come, first served in dispatch order.
+//    takes the arm out of its own exclusive zone (the TCP, the wrist or the elbow in the band or
+//    nearer another arm's station) and releases it at the end of its last such motion, waiting
+//    where it stands, inside its zone; grants are first come, first served in dispatch order.
+//    Two arms inside their own exclusive zones are at least shared_band_width apart.
 //  - Relocation: a part whose arm reaches no usable hole of its kind is put down at the fixed
 //    hand-over spot (in the band, reached by both arms) and taken from there by an arm that
 //    reaches a hole.
@@ -33,10 +35,13 @@ struct EngineeredCellOptions {
   KdlIkOptions ik;
   hw::TrajectoryTimingOptions timing;  // speed override 30 % as the neural planner's
   double approach_height = 0.10;       // m above grasp and insertion points (vertical lines)
-  double line_step = 0.01;             // m between IK solutions along a vertical line
-  double release_lift = 0.0005;        // m above the floor (hole or tray) at a release
-  double gripper_time = 0.5;           // s per grasp and release
-  double shared_band_width = 0.20;     // m, see above
+  // Where the point 0.10 m above is out of reach (the edge of an arm's reach), the approach is
+  // lowered to this at least (m): a held 51 mm fuse then still clears the tray.
+  double min_approach_height = 0.06;
+  double line_step = 0.01;          // m between IK solutions along a vertical line
+  double release_lift = 0.0005;     // m above the floor (hole or tray) at a release
+  double gripper_time = 0.5;        // s per grasp and release
+  double shared_band_width = 0.20;  // m, see above
   // The hand-over spot's clearance from every object's footprint on the tray (m).
   double handover_clearance = 0.04;
   // A fixed hand-over spot (world xy, m); empty: the free tray point reached by both arms that
@@ -145,6 +150,11 @@ class EngineeredCell {
   // Zones (see above), for a point on or above the tray (world).
   int ZoneOwner(const Eigen::Vector3d& p, const std::vector<int>& reaching) const;
   bool InBand(const Eigen::Vector3d& p) const;
+  // Whether arm `a` at configuration `q` has its TCP, wrist or elbow outside its own exclusive
+  // zone (in the band or nearer another station).
+  bool OutOfOwnZone(int a, const hw::Joints& q) const;
+  // Why arm `a` cannot grasp part `part` (empty when it can).
+  std::string ReachWhy(int a, int part);
   // Whether arm `a` may work at `p`: it reaches it, and `p` is in its zone or in the band.
   bool Usable(int a, const Eigen::Vector3d& p, int owner) const;
   bool UsableHole(int a, int hole, const io::ObjectKind& part_kind);

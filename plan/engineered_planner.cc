@@ -230,7 +230,7 @@ PlanResult EngineeredPlanner::Solve(const AssemblyProblem& problem) {
         if (excluded(a, p)) {
           why << "rejected by the cell simulator";
         } else if (std::find(r.begin(), r.end(), a) == r.end()) {
-          why << "KDL finds no top-down grasp";
+          why << cell.ReachWhy(a, p);
         } else {
           why << "in " << cell.ArmName(parts[p].owner) << "'s exclusive zone";
         }
