@@ -124,32 +124,44 @@ int EngineeredCell::ZoneOwner(const Eigen::Vector3d& p, const std::vector<int>& 
   return best;
 }
 
-bool EngineeredCell::InBand(const Eigen::Vector3d& p) const {
-  if (num_arms() < 2) return false;
-  std::vector<double> d;
-  for (const hw::Arm& arm : cell_.arms()) d.push_back((p.head<2>() - Station(arm)).norm());
-  std::sort(d.begin(), d.end());
-  if (d[1] - d[0] < options_.shared_band_width) return true;
-  return handover_ && (p.head<2>() - *handover_).norm() < 0.05;
+// A grasp or release point within this of the boundary counts as the arm's own half (the
+// hand-over spot lies on it), m.
+constexpr double kBoundaryTolerance = 0.02;
+// How far a capsule's axis may reach across the boundary (a wrist over a part near it), m.
+constexpr double kCrossingTolerance = 0.10;
+
+double EngineeredCell::ZoneCoordinate(int a, const Eigen::Vector3d& p) const {
+  // The signed distance to the perpendicular bisector of the two stations, positive towards the
+  // other one; with more arms the largest over them (the arm's Voronoi cell).
+  const Eigen::Vector2d own = Station(cell_.arms()[a]);
+  double z = -std::numeric_limits<double>::infinity();
+  for (int b = 0; b < num_arms(); ++b) {
+    if (b == a) continue;
+    const Eigen::Vector2d other = Station(cell_.arms()[b]);
+    const Eigen::Vector2d u = (other - own).normalized();
+    z = std::max(z, (p.head<2>() - 0.5 * (own + other)).dot(u));
+  }
+  return z;
 }
 
-bool EngineeredCell::OutOfOwnZone(int a, const hw::Joints& q) const {
-  const hw::Arm& arm = cell_.arms()[a];
-  hw::RobotModel::Frames frames;
-  arm.model.ForwardKinematics(q, &frames);
-  // The elbow (link_3), the wrist (link_5) and the TCP.
-  for (int f : {3, hw::RobotModel::kWristFrame, hw::RobotModel::kTcpFrame}) {
-    const Eigen::Vector3d p = arm.world_from_base * frames[f].translation();
-    if (InBand(p)) return true;
-    int nearest = -1;
-    double best = std::numeric_limits<double>::infinity();
-    for (int b = 0; b < num_arms(); ++b) {
-      const double d = (p.head<2>() - Station(cell_.arms()[b])).norm();
-      if (d < best) best = d, nearest = b;
+bool EngineeredCell::InBand(const Eigen::Vector3d& p) const {
+  if (num_arms() < 2) return false;
+  double z = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < num_arms(); ++a) z = std::min(z, std::abs(ZoneCoordinate(a, p)));
+  return z <= options_.shared_band_width;
+}
+
+int EngineeredCell::ZoneState(int a, const hw::Joints& q) const {
+  if (num_arms() < 2) return 0;
+  int state = 0;
+  for (const hw::Capsule& c : cell_.arms()[a].CapsulesInWorld(q)) {
+    for (const Eigen::Vector3d& e : {c.a, c.b}) {
+      const double z = ZoneCoordinate(a, e);
+      if (z > kCrossingTolerance) return 2;
+      if (z + c.radius >= -options_.shared_band_width) state = 1;
     }
-    if (nearest != a) return true;
   }
-  return false;
+  return state;
 }
 
 std::string EngineeredCell::ReachWhy(int a, int part) {
@@ -158,14 +170,14 @@ std::string EngineeredCell::ReachWhy(int a, int part) {
   return line.ok ? std::string() : line.why;
 }
 
-bool EngineeredCell::Usable(int a, const Eigen::Vector3d& p, int owner) const {
-  return owner == a || InBand(p);
+bool EngineeredCell::Usable(int a, const Eigen::Vector3d& p) const {
+  return ZoneCoordinate(a, p) <= kBoundaryTolerance;
 }
 
 bool EngineeredCell::UsablePart(int a, int part) const {
   const Part& p = parts_[part];
   return std::find(p.reaching.begin(), p.reaching.end(), a) != p.reaching.end() &&
-         Usable(a, p.grasp, p.owner);
+         Usable(a, p.grasp);
 }
 
 bool EngineeredCell::UsableHole(int a, int hole, const io::ObjectKind& part_kind) {
@@ -173,12 +185,7 @@ bool EngineeredCell::UsableHole(int a, int hole, const io::ObjectKind& part_kind
   if (h.filled || h.accepts != part_kind.name) return false;
   auto it = h.insertion.find(part_kind.name);
   if (it == h.insertion.end()) return false;
-  std::vector<int> reaching;
-  for (int b = 0; b < num_arms(); ++b) {
-    if (Line(b, it->second, h.jaw_yaw).ok) reaching.push_back(b);
-  }
-  if (std::find(reaching.begin(), reaching.end(), a) == reaching.end()) return false;
-  return Usable(a, it->second, ZoneOwner(it->second, reaching));
+  return Usable(a, it->second) && Line(a, it->second, h.jaw_yaw).ok;
 }
 
 std::optional<Eigen::Vector3d> EngineeredCell::HandoverGrasp(const io::ObjectKind& kind) const {
@@ -227,7 +234,8 @@ void EngineeredCell::ChooseHandover(const io::Scene& scene) {
       for (const io::ObjectKind* k : kinds) {
         io::SceneObject spot;
         spot.position = Eigen::Vector3d(xy.x(), xy.y(), 0.0);
-        all = all && Line(a, hw::GraspPointOf(spot, *k), 0.0).ok;
+        const Eigen::Vector3d grasp = hw::GraspPointOf(spot, *k);
+        all = all && Usable(a, grasp) && Line(a, grasp, 0.0).ok;
       }
       (*by)[a] = all;
       n += all;
@@ -348,7 +356,7 @@ const EngineeredCell::LinePath& EngineeredCell::Line(int a, const Eigen::Vector3
   const bool j6_free = arm.model.reach_geometry().tcp_on_wrist_axis;
   // The full approach height first; lower ones at the edge of the arm's reach.
   for (double height = options_.approach_height;
-       height >= options_.min_approach_height - 1e-9 && !line.ok; height -= 0.02) {
+       height >= options_.min_approach_height - 1e-9 && !line.ok; height -= 0.01) {
     const Eigen::Vector3d above = point + Eigen::Vector3d(0, 0, height);
     const KdlIkResult top = kdl_[a]->SolveTopDown(above, arm.home());
     if (!top.ok()) {
@@ -449,16 +457,21 @@ const MotionCycle* EngineeredCell::Cycle(const CellTask& task, bool pickup_leg, 
     up.push_back(l.above);
     return up;
   };
+  int worst_zone = 0;
   auto band_along = [&](const hw::Joints& start, const std::vector<hw::Joints>& path) {
     hw::Joints prev = start;
+    int state = 0;
     for (const hw::Joints& q : path) {
-      for (int k = 0; k <= 8; ++k) {
-        const hw::Joints x = prev + (k / 8.0) * (q - prev);
-        if (OutOfOwnZone(a, x)) return true;
+      const int samples =
+          std::max(1, static_cast<int>(std::ceil((q - prev).cwiseAbs().maxCoeff() / 0.05)));
+      for (int k = 1; k <= samples; ++k) {
+        state =
+            std::max(state, ZoneState(a, prev + (static_cast<double>(k) / samples) * (q - prev)));
       }
       prev = q;
     }
-    return false;
+    worst_zone = std::max(worst_zone, state);
+    return state >= 1;
   };
   hw::Joints here = arm.home();
   auto move = [&](std::vector<hw::Joints> path) {
@@ -473,7 +486,7 @@ const MotionCycle* EngineeredCell::Cycle(const CellTask& task, bool pickup_leg, 
     CycleStep s;
     s.type = type;
     s.tcp = tcp;
-    s.in_band = OutOfOwnZone(a, here);
+    s.in_band = ZoneState(a, here) >= 1;
     s.duration = options_.gripper_time;
     c->steps.push_back(std::move(s));
   };
@@ -487,6 +500,9 @@ const MotionCycle* EngineeredCell::Cycle(const CellTask& task, bool pickup_leg, 
   c->release_step = static_cast<int>(c->steps.size()) - 1;
   move(reverse_up(t));
   move({arm.home()});
+  if (worst_zone >= 2) {
+    return fail(ArmName(a) + " would put a link into another arm's half of the tray");
+  }
   double now = 0.0;
   for (int k = 0; k < static_cast<int>(c->steps.size()); ++k) {
     const CycleStep& s = c->steps[k];

@@ -20,28 +20,32 @@ namespace bodyspace::plan {
 // one fixed hand-over spot, and the motion cycles every sub-task is made of. Nothing here is
 // learnt. Both the engineered planner and the exact scheduler build their sub-tasks from the
 // same EngineeredCell, so they share the motion-time model and the interlock rules:
-//  - Zones: a tray point belongs to the arm whose base is nearest (in xy) among the arms that
-//    reach it; it lies in the shared band when the distances of the two nearest bases differ by
-//    less than shared_band_width. An arm works only in its own zone and in the band.
+//  - Zones: the tray is split between the arms by the perpendicular bisector of their stations
+//    (the home TCPs; with more arms, their Voronoi cells). With z the signed distance from the
+//    bisector (m, negative on the arm's own side), an arm grasps and releases only where
+//    z <= 0.02 (its own half; the hand-over spot lies on the boundary) and never reaches a
+//    link's capsule axis more than 0.10 m across it. The strip z >= -shared_band_width is the
+//    shared band.
 //  - Interlock: the band is one mutex zone. A sub-task acquires it before its first motion that
-//    takes the arm out of its own exclusive zone (the TCP, the wrist or the elbow in the band or
-//    nearer another arm's station) and releases it at the end of its last such motion, waiting
-//    where it stands, inside its zone; grants are first come, first served in dispatch order.
-//    Two arms inside their own exclusive zones are at least shared_band_width apart.
+//    brings the surface of any capsule of the arm (links, gripper) into the band, waiting where
+//    it stands, and releases it at the end of its last such motion; grants are first come,
+//    first served in dispatch order. The band keeps an arm outside it clear of the holder except
+//    where the holder leans across the boundary; the cell simulator has the last word, and the
+//    verifier falls back to holding the mutex for whole cycles.
 //  - Relocation: a part whose arm reaches no usable hole of its kind is put down at the fixed
-//    hand-over spot (in the band, reached by both arms) and taken from there by an arm that
-//    reaches a hole.
+//    hand-over spot (on the zone boundary, reached by both arms) and taken from there by an arm
+//    that reaches a hole.
 struct EngineeredCellOptions {
   KdlIkOptions ik;
   hw::TrajectoryTimingOptions timing;  // speed override 30 % as the neural planner's
   double approach_height = 0.10;       // m above grasp and insertion points (vertical lines)
   // Where the point 0.10 m above is out of reach (the edge of an arm's reach), the approach is
-  // lowered to this at least (m): a held 51 mm fuse then still clears the tray.
-  double min_approach_height = 0.06;
+  // lowered in 10 mm steps down to this (m); the simulator judges the transit.
+  double min_approach_height = 0.02;
   double line_step = 0.01;          // m between IK solutions along a vertical line
   double release_lift = 0.0005;     // m above the floor (hole or tray) at a release
   double gripper_time = 0.5;        // s per grasp and release
-  double shared_band_width = 0.20;  // m, see above
+  double shared_band_width = 0.10;  // m from the boundary, see above
   // The hand-over spot's clearance from every object's footprint on the tray (m).
   double handover_clearance = 0.04;
   // A fixed hand-over spot (world xy, m); empty: the free tray point reached by both arms that
@@ -150,13 +154,15 @@ class EngineeredCell {
   // Zones (see above), for a point on or above the tray (world).
   int ZoneOwner(const Eigen::Vector3d& p, const std::vector<int>& reaching) const;
   bool InBand(const Eigen::Vector3d& p) const;
-  // Whether arm `a` at configuration `q` has its TCP, wrist or elbow outside its own exclusive
-  // zone (in the band or nearer another station).
-  bool OutOfOwnZone(int a, const hw::Joints& q) const;
+  // z of `p` for arm `a` (m): negative in its half; -infinity in a one-arm cell.
+  double ZoneCoordinate(int a, const Eigen::Vector3d& p) const;
+  // Where arm `a` is at `q`: 0 every capsule in its exclusive zone, 1 some capsule in the band,
+  // 2 a capsule axis more than 0.10 m into another arm's half (not allowed).
+  int ZoneState(int a, const hw::Joints& q) const;
   // Why arm `a` cannot grasp part `part` (empty when it can).
   std::string ReachWhy(int a, int part);
-  // Whether arm `a` may work at `p`: it reaches it, and `p` is in its zone or in the band.
-  bool Usable(int a, const Eigen::Vector3d& p, int owner) const;
+  // Whether arm `a` may grasp or release at `p`: `p` lies in its half (or on the boundary).
+  bool Usable(int a, const Eigen::Vector3d& p) const;
   bool UsableHole(int a, int hole, const io::ObjectKind& part_kind);
   bool UsablePart(int a, int part) const;
 

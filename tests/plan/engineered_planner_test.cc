@@ -86,6 +86,11 @@ TEST(Engineered, ZonesAndBand) {
   EXPECT_EQ(cell.ZoneOwner(home0, {0, 1}), 0);
   EXPECT_EQ(cell.ZoneOwner(home1, {0, 1}), 1);
   EXPECT_EQ(cell.ZoneOwner(home1, {0}), 0);
+  // At home every capsule of each arm is in its exclusive zone.
+  EXPECT_EQ(cell.ZoneState(0, arms[0].home()), 0);
+  EXPECT_EQ(cell.ZoneState(1, arms[1].home()), 0);
+  EXPECT_TRUE(cell.Usable(0, home0));
+  EXPECT_FALSE(cell.Usable(0, home1));
 }
 
 TEST(Engineered, InvalidOptionsAreReported) {
