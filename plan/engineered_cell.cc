@@ -127,8 +127,9 @@ int EngineeredCell::ZoneOwner(const Eigen::Vector3d& p, const std::vector<int>& 
 // A grasp or release point within this of the boundary counts as the arm's own half (the
 // hand-over spot lies on it), m.
 constexpr double kBoundaryTolerance = 0.02;
-// How far a capsule's axis may reach across the boundary (a wrist over a part near it), m.
-constexpr double kCrossingTolerance = 0.10;
+// No capsule surface may reach closer than this to the far edge of the band (m): an arm inside
+// its exclusive zone then keeps the simulator's 10 mm arm-arm margin from the mutex holder.
+constexpr double kBandEdgeClearance = 0.015;
 
 double EngineeredCell::ZoneCoordinate(int a, const Eigen::Vector3d& p) const {
   // The signed distance to the perpendicular bisector of the two stations, positive towards the
@@ -157,7 +158,7 @@ int EngineeredCell::ZoneState(int a, const hw::Joints& q) const {
   for (const hw::Capsule& c : cell_.arms()[a].CapsulesInWorld(q)) {
     for (const Eigen::Vector3d& e : {c.a, c.b}) {
       const double z = ZoneCoordinate(a, e);
-      if (z > kCrossingTolerance) return 2;
+      if (z + c.radius > options_.shared_band_width - kBandEdgeClearance) return 2;
       if (z + c.radius >= -options_.shared_band_width) state = 1;
     }
   }
@@ -235,7 +236,9 @@ void EngineeredCell::ChooseHandover(const io::Scene& scene) {
         io::SceneObject spot;
         spot.position = Eigen::Vector3d(xy.x(), xy.y(), 0.0);
         const Eigen::Vector3d grasp = hw::GraspPointOf(spot, *k);
-        all = all && Usable(a, grasp) && Line(a, grasp, 0.0).ok;
+        const LinePath& line = Line(a, grasp, 0.0);
+        all = all && Usable(a, grasp) && line.ok && ZoneState(a, line.above) < 2 &&
+              ZoneState(a, line.down.back()) < 2;
       }
       (*by)[a] = all;
       n += all;

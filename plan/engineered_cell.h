@@ -23,14 +23,14 @@ namespace bodyspace::plan {
 //  - Zones: the tray is split between the arms by the perpendicular bisector of their stations
 //    (the home TCPs; with more arms, their Voronoi cells). With z the signed distance from the
 //    bisector (m, negative on the arm's own side), an arm grasps and releases only where
-//    z <= 0.02 (its own half; the hand-over spot lies on the boundary) and never reaches a
-//    link's capsule axis more than 0.10 m across it. The strip z >= -shared_band_width is the
-//    shared band.
+//    z <= 0.02 (its own half; the hand-over spot lies on the boundary), and no capsule of its
+//    links or gripper may reach within 15 mm of the far edge of the band. The strip
+//    |z| <= shared_band_width is the shared band.
 //  - Interlock: the band is one mutex zone. A sub-task acquires it before its first motion that
 //    brings the surface of any capsule of the arm (links, gripper) into the band, waiting where
 //    it stands, and releases it at the end of its last such motion; grants are first come,
-//    first served in dispatch order. The band keeps an arm outside it clear of the holder except
-//    where the holder leans across the boundary; the cell simulator has the last word, and the
+//    first served in dispatch order. An arm outside the band is then at least 15 mm from the
+//    holder (the simulator's margin is 10 mm); the cell simulator has the last word, and the
 //    verifier falls back to holding the mutex for whole cycles.
 //  - Relocation: a part whose arm reaches no usable hole of its kind is put down at the fixed
 //    hand-over spot (on the zone boundary, reached by both arms) and taken from there by an arm
@@ -45,7 +45,7 @@ struct EngineeredCellOptions {
   double line_step = 0.01;          // m between IK solutions along a vertical line
   double release_lift = 0.0005;     // m above the floor (hole or tray) at a release
   double gripper_time = 0.5;        // s per grasp and release
-  double shared_band_width = 0.10;  // m from the boundary, see above
+  double shared_band_width = 0.13;  // m from the boundary, see above
   // The hand-over spot's clearance from every object's footprint on the tray (m).
   double handover_clearance = 0.04;
   // A fixed hand-over spot (world xy, m); empty: the free tray point reached by both arms that
@@ -157,7 +157,7 @@ class EngineeredCell {
   // z of `p` for arm `a` (m): negative in its half; -infinity in a one-arm cell.
   double ZoneCoordinate(int a, const Eigen::Vector3d& p) const;
   // Where arm `a` is at `q`: 0 every capsule in its exclusive zone, 1 some capsule in the band,
-  // 2 a capsule axis more than 0.10 m into another arm's half (not allowed).
+  // 2 a capsule within 15 mm of the band's far edge (not allowed).
   int ZoneState(int a, const hw::Joints& q) const;
   // Why arm `a` cannot grasp part `part` (empty when it can).
   std::string ReachWhy(int a, int part);

@@ -60,6 +60,9 @@ using Clock = std::chrono::steady_clock;
 // A branch: a task and its cycles.
 struct Option {
   CellTask task;
+  // A relocation is a branch only while its arm may use no free hole for the part (the
+  // baseline's rule): the holes of the arm's direct options for the part.
+  std::vector<int> direct_holes;
   std::vector<const MotionCycle*> cycles;
   double work = 0.0;  // s, summed cycle durations
 };
@@ -97,19 +100,18 @@ class Search {
       for (int a = 0; a < n_; ++a) {
         if (excluded.count(AssemblyProblem::Key(cell.ArmName(a), parts[p].id))) continue;
         if (!cell.UsablePart(a, p)) continue;
-        bool direct = false;
+        std::vector<int> direct;
         for (int h = 0; h < nh; ++h) {
           if (!cell.UsableHole(a, h, *parts[p].kind)) continue;
-          direct = true;
-          Add(p, CellTask{a, p, h, -1});
+          if (Add(p, CellTask{a, p, h, -1}, {})) direct.push_back(h);
         }
-        // Relocation only when the arm may use no hole of the part's kind at all.
-        if (direct || !cell.HandoverReached(a)) continue;
+        // Relocation while the arm may use none of these holes (decided per node).
+        if (!cell.HandoverReached(a)) continue;
         for (int b = 0; b < n_; ++b) {
           if (b == a || !cell.HandoverReached(b)) continue;
           if (excluded.count(AssemblyProblem::Key(cell.ArmName(b), parts[p].id))) continue;
           for (int h = 0; h < nh; ++h) {
-            if (cell.UsableHole(b, h, *parts[p].kind)) Add(p, CellTask{a, p, h, b});
+            if (cell.UsableHole(b, h, *parts[p].kind)) Add(p, CellTask{a, p, h, b}, direct);
           }
         }
       }
@@ -146,14 +148,16 @@ class Search {
   const std::vector<CellTask>& best_tasks() const { return best_tasks_out_; }
 
  private:
-  void Add(int p, const CellTask& t) {
+  bool Add(int p, const CellTask& t, std::vector<int> direct_holes) {
     Option o;
     o.task = t;
+    o.direct_holes = std::move(direct_holes);
     std::string why;
-    if (!cell_.TaskCycles(t, &o.cycles, &why)) return;
+    if (!cell_.TaskCycles(t, &o.cycles, &why)) return false;
     for (const MotionCycle* c : o.cycles) o.work += c->duration;
     min_work_[p] = std::min(min_work_[p], o.work);
     options_by_part_[p].push_back(std::move(o));
+    return true;
   }
 
   int Completed(uint64_t taken) const {
@@ -272,6 +276,9 @@ class Search {
       if (done >> p & 1) continue;
       for (const Option& o : options_by_part_[p]) {
         if (taken >> o.task.hole & 1) continue;
+        bool direct_free = false;
+        for (int h : o.direct_holes) direct_free = direct_free || !(taken >> h & 1);
+        if (direct_free) continue;  // the arm still has a hole of its own for the part
         const double free = clock.arm_free[o.task.arm];
         if (free < last - 1e-9) continue;  // arms take tasks in the order they are free
         Child c{&o, clock, 0.0, free};

@@ -180,6 +180,16 @@ std::string PlanBenchSummary::FullReport() const {
         << "/" << a["runs"].get<int>() << " passed |\n";
     }
     if (per.contains("floors")) {
+      if (per.contains("neural") && per["neural"].contains("seeds_comparable_with_engineered")) {
+        const nlohmann::json& n = per["neural"];
+        s << "\nNeural completes fewer stands than engineered on "
+          << n["seeds_completing_fewer_than_engineered"].get<int>()
+          << " seeds and fewer than exact on " << n["seeds_completing_fewer_than_exact"].get<int>()
+          << "; on the " << n["seeds_comparable_with_engineered"].get<int>()
+          << " seeds where both did as much, median makespan neural "
+          << Fixed(n["makespan_median_on_comparable_s"].get<double>()) << " s vs engineered "
+          << Fixed(per["engineered"]["makespan_median_on_comparable_s"].get<double>()) << " s.\n";
+      }
       s << "\nFloors: ";
       for (const auto& [floor, ok] : per["floors"].items()) {
         s << floor << " " << (ok.is_null() ? "n/a" : ok.get<bool>() ? "met" : "MISSED") << "; ";
@@ -360,12 +370,24 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       const double r = per["neural"]["ratio_median"].get<double>();
       floors["median_ratio_within_1.15"] =
           std::isfinite(r) ? nlohmann::json(r <= 1.15) : nlohmann::json();
-      if (per.contains("engineered")) {
-        const double mn = per["neural"]["makespan_median_s"].get<double>();
-        const double me = per["engineered"]["makespan_median_s"].get<double>();
-        floors["median_makespan_not_above_engineered"] =
-            std::isfinite(mn) && std::isfinite(me) ? nlohmann::json(mn <= me) : nlohmann::json();
+      // Makespans compared on the seeds where both did as much (else the shorter one did less).
+      std::vector<double> mn, me;
+      for (const PlanBenchRun& n : summary.runs) {
+        if (n.kind != kname || n.strategy != "neural" || !n.verified) continue;
+        for (const PlanBenchRun& e : summary.runs) {
+          if (e.kind == kname && e.seed == n.seed && e.strategy == "engineered" && e.verified &&
+              e.inserted == n.inserted && e.completed == n.completed) {
+            mn.push_back(n.makespan);
+            me.push_back(e.makespan);
+          }
+        }
       }
+      per["neural"]["seeds_comparable_with_engineered"] = mn.size();
+      per["neural"]["makespan_median_on_comparable_s"] = Median(mn);
+      if (per.contains("engineered"))
+        per["engineered"]["makespan_median_on_comparable_s"] = Median(me);
+      floors["median_makespan_not_above_engineered"] =
+          mn.empty() ? nlohmann::json() : nlohmann::json(Median(mn) <= Median(me));
       per["floors"] = floors;
       per["neural"]["seeds_completing_fewer_than_engineered"] = seeds_below("engineered");
       per["neural"]["seeds_completing_fewer_than_exact"] = seeds_below("exact");

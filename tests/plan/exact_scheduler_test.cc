@@ -51,22 +51,27 @@ struct Best {
 Best BruteForce(EngineeredCell& cell) {
   const int np = static_cast<int>(cell.parts().size());
   const int nh = static_cast<int>(cell.holes().size());
-  std::vector<std::vector<CellTask>> options(np);
+  // Per part: a task and, for a relocation, the holes its arm could use directly.
+  std::vector<std::vector<std::pair<CellTask, std::vector<int>>>> options(np);
+  std::vector<const MotionCycle*> cycles;
+  std::string why;
   for (int p = 0; p < np; ++p) {
     for (int a = 0; a < cell.num_arms(); ++a) {
       if (!cell.UsablePart(a, p)) continue;
-      bool direct = false;
+      std::vector<int> direct;
       for (int h = 0; h < nh; ++h) {
-        if (cell.UsableHole(a, h, *cell.parts()[p].kind)) {
-          direct = true;
-          options[p].push_back({a, p, h, -1});
+        const CellTask t{a, p, h, -1};
+        if (cell.UsableHole(a, h, *cell.parts()[p].kind) && cell.TaskCycles(t, &cycles, &why)) {
+          direct.push_back(h);
+          options[p].push_back({t, {}});
         }
       }
-      if (direct || !cell.HandoverReached(a)) continue;
+      if (!cell.HandoverReached(a)) continue;
       for (int b = 0; b < cell.num_arms(); ++b) {
         if (b == a || !cell.HandoverReached(b)) continue;
         for (int h = 0; h < nh; ++h) {
-          if (cell.UsableHole(b, h, *cell.parts()[p].kind)) options[p].push_back({a, p, h, b});
+          if (cell.UsableHole(b, h, *cell.parts()[p].kind))
+            options[p].push_back({{a, p, h, b}, direct});
         }
       }
     }
@@ -97,8 +102,11 @@ Best BruteForce(EngineeredCell& cell) {
     }
     for (int p = 0; p < np; ++p) {
       if (done[p]) continue;
-      for (const CellTask& t : options[p]) {
+      for (const auto& [t, direct] : options[p]) {
         if (taken[t.hole] || cell.holes()[t.hole].filled) continue;
+        bool direct_free = false;
+        for (int h : direct) direct_free = direct_free || !taken[h];
+        if (direct_free) continue;
         done[p] = 1, taken[t.hole] = 1;
         seq.push_back(t);
         rec();
