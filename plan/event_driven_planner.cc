@@ -22,6 +22,43 @@ std::string Mm(double metres) {
   return s.str();
 }
 
+// PMP's relaxation leaves a joint path of small steps with kinks of a fraction of a milliradian
+// (the closed loop's corrections, the step clamp, the wrist's rest field); timed as it is,
+// every kink is a change of direction the arm must brake for, and a 10 cm descent took 9 s.
+// Douglas-Peucker in joint space drops the samples within `tolerance` (rad, on every joint) of
+// the chord between the ones kept, so the timing sees the path's shape, not its noise; the
+// ends are kept exactly (the final one is where the tool sensor said the target is).
+std::vector<hw::Joints> SimplifyJointPath(const std::vector<hw::Joints>& path, double tolerance) {
+  if (path.size() <= 2) return path;
+  std::vector<char> keep(path.size(), 0);
+  keep.front() = keep.back() = 1;
+  std::vector<std::pair<std::size_t, std::size_t>> stack = {{0, path.size() - 1}};
+  while (!stack.empty()) {
+    const auto [i, j] = stack.back();
+    stack.pop_back();
+    const hw::Joints chord = path[j] - path[i];
+    const double length2 = chord.squaredNorm();
+    double worst = 0.0;
+    std::size_t at = i;
+    for (std::size_t k = i + 1; k < j; ++k) {
+      const hw::Joints rel = path[k] - path[i];
+      const double t = length2 > 0.0 ? std::clamp(rel.dot(chord) / length2, 0.0, 1.0) : 0.0;
+      const double d = (rel - t * chord).cwiseAbs().maxCoeff();
+      if (d > worst) worst = d, at = k;
+    }
+    if (worst > tolerance) {
+      keep[at] = 1;
+      stack.push_back({i, at});
+      stack.push_back({at, j});
+    }
+  }
+  std::vector<hw::Joints> out;
+  for (std::size_t k = 0; k < path.size(); ++k) {
+    if (keep[k]) out.push_back(path[k]);
+  }
+  return out;
+}
+
 // A step of a sub-task as the program builder takes it.
 struct Action {
   io::StepType type = io::StepType::kMove;
@@ -296,6 +333,11 @@ class Session {
   // hole within tolerance.
   static constexpr double kPreEntry = hw::kMinApproachHeight;
   static constexpr double kReleaseLift = 0.0005;  // m
+  // rad on every joint a simplified path may leave the relaxation's: about 0.1 mm at the TCP
+  // on the vertical moves (into holes, around fuses), about 10 mm on the transits between
+  // approach points, which only have to stay high (the simulator checks what they pass).
+  static constexpr double kPathTolerance = 1e-4;
+  static constexpr double kTransitTolerance = 1e-2;
   // m a carried part's bottom must keep above the tray level of its grasp point in transit:
   // tops of fuses in holes stand 66 mm above the tray, the 51 mm fuses on it lower.
   static constexpr double kTransitClearance = 0.075;
@@ -447,20 +489,22 @@ class Session {
     c.grasp_tcp = grasp;
     c.release_tcp = tcp_target;
     c.part_grasp_after = Measured(a, *at) + offset;
-    auto tail = [](const std::vector<hw::Joints>& path) {
-      return std::vector<hw::Joints>(path.begin() + (path.empty() ? 0 : 1), path.end());
+    auto tail = [](const std::vector<hw::Joints>& path, double tolerance = kPathTolerance) {
+      const std::vector<hw::Joints> simple = SimplifyJointPath(path, tolerance);
+      return std::vector<hw::Joints>(simple.begin() + (simple.empty() ? 0 : 1), simple.end());
     };
     auto back = [](const std::vector<hw::Joints>& path) {
-      std::vector<hw::Joints> r(path.rbegin(), path.rend());
+      const std::vector<hw::Joints> simple = SimplifyJointPath(path, kPathTolerance);
+      std::vector<hw::Joints> r(simple.rbegin(), simple.rend());
       if (!r.empty()) r.erase(r.begin());
       return r;
     };
-    c.actions.push_back({io::StepType::kMove, tail(to_grasp.joint_path), {}});
+    c.actions.push_back({io::StepType::kMove, tail(to_grasp.joint_path, kTransitTolerance), {}});
     c.actions.push_back({io::StepType::kMove, tail(down.joint_path), {}});
     c.actions.push_back({io::StepType::kGrasp, {}, grasp});
     SetJ6(&lift->joint_path, grasp_j6);
     c.actions.push_back({io::StepType::kMove, tail(lift->joint_path), {}});
-    c.actions.push_back({io::StepType::kMove, tail(above->joint_path), {}});
+    c.actions.push_back({io::StepType::kMove, tail(above->joint_path, kTransitTolerance), {}});
     c.actions.push_back({io::StepType::kMove, tail(at->joint_path), {}});
     c.actions.push_back({io::StepType::kRelease, {}, tcp_target});
     c.actions.push_back({io::StepType::kMove, back(at->joint_path), {}});
