@@ -37,7 +37,4 @@ struct EngineeredVerifiedOptions {
 VerifiedPlan PlanAndVerifyEngineered(const hw::Cell& cell, const io::Scene& scene,
                                      const EngineeredVerifiedOptions& options = {});
 
-// The sub-task a simulator violation lies in (nullptr when none).
-const SubTask* ViolatingSubTask(const PlanResult& plan, const io::SimViolation& violation);
-
 }  // namespace bodyspace::plan

@@ -30,10 +30,8 @@ std::string VerifiedPlan::BriefReport() const {
   return s.str();
 }
 
-namespace {
-
-// The sub-task the simulator's first violation lies in.
-const SubTask* Culprit(const PlanResult& plan, const io::SimViolation& v) {
+// A violation at a time no sub-task of the named arms covers lies in the one running then.
+const SubTask* ViolatingSubTask(const PlanResult& plan, const io::SimViolation& v) {
   for (const std::string& arm : v.arms) {
     for (const SubTask& t : plan.sub_tasks) {
       if (t.arm_name != arm) continue;
@@ -41,39 +39,30 @@ const SubTask* Culprit(const PlanResult& plan, const io::SimViolation& v) {
       if (!v.step && v.time >= t.t_start - 1e-9 && v.time <= t.t_end + 1e-9) return &t;
     }
   }
-  // A violation at a time no sub-task of the named arms covers: the one running then.
   for (const SubTask& t : plan.sub_tasks) {
     if (v.time >= t.t_start - 1e-9 && v.time <= t.t_end + 1e-9) return &t;
   }
   return nullptr;
 }
 
-}  // namespace
-
-VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
-                           const VerifiedPlanningOptions& options) {
+VerifiedPlan VerifyByReplanning(const hw::Cell& cell, const io::Scene& scene,
+                                const hw::SimOptions& sim_options, int max_attempts,
+                                const Replanner& solve, bool start_conservative,
+                                const std::string& what) {
   const auto start = std::chrono::steady_clock::now();
   VerifiedPlan out;
-  std::string error;
-  if (!options.IsValid(&error)) {
-    out.plan.status = PlanStatus::kInvalidOptions;
-    out.plan.message = error;
-    return out;
-  }
   AssemblyProblem problem;
   problem.scene = scene;
-  AssemblyPlannerOptions planner_options = options.planner;
-  planner_options.centring_fingers = options.sim.world.centring_fingers;
-  for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
-    auto planner = AssemblyPlanner::Create(space, planner_options);
-    PlanResult plan = planner->Solve(problem);
+  bool conservative = start_conservative;
+  for (int attempt = 0; attempt < max_attempts; ++attempt) {
+    PlanResult plan = solve(problem, conservative);
     VerificationAttempt record;
-    record.serialised = planner_options.serialise_all;
-    if (plan.status == PlanStatus::kInvalidOptions) {
+    record.serialised = conservative;
+    if (plan.status == PlanStatus::kInvalidOptions || plan.status == PlanStatus::kFailed) {
       out.plan = std::move(plan);
       break;
     }
-    hw::SimulationSummary sim = hw::Simulate(space.cell(), scene, plan.program, options.sim);
+    hw::SimulationSummary sim = hw::Simulate(cell, scene, plan.program, sim_options);
     record.verdict = sim.BriefReport();
     const bool ok = sim.ok();
     out.plan = std::move(plan);
@@ -83,12 +72,11 @@ VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
       out.verified = true;
       break;
     }
-    // More conservative: first serialise every sub-task, then drop the one that failed.
-    if (!planner_options.serialise_all) {
-      planner_options.serialise_all = true;
+    if (!conservative) {
+      conservative = true;
     } else {
       const io::SimViolation* v = out.verification.FirstViolation();
-      const SubTask* culprit = v != nullptr ? Culprit(out.plan, *v) : nullptr;
+      const SubTask* culprit = v != nullptr ? ViolatingSubTask(out.plan, *v) : nullptr;
       if (culprit == nullptr) {
         out.attempts.push_back(record);
         break;
@@ -101,10 +89,31 @@ VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
   }
   if (!out.verified && out.plan.status != PlanStatus::kInvalidOptions) {
     out.plan.status = PlanStatus::kFailed;
-    out.plan.message = "no plan passed the cell simulator: " + out.verification.message;
+    out.plan.message = "no " + what + " passed the cell simulator: " + out.verification.message;
   }
   out.total_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
+}
+
+VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
+                           const VerifiedPlanningOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) {
+    VerifiedPlan out;
+    out.plan.status = PlanStatus::kInvalidOptions;
+    out.plan.message = error;
+    return out;
+  }
+  AssemblyPlannerOptions planner_options = options.planner;
+  planner_options.centring_fingers = options.sim.world.centring_fingers;
+  return VerifyByReplanning(
+      space.cell(), scene, options.sim, options.max_attempts,
+      [&](const AssemblyProblem& problem, bool conservative) {
+        AssemblyPlannerOptions o = planner_options;
+        o.serialise_all = conservative;
+        return AssemblyPlanner::Create(space, o)->Solve(problem);
+      },
+      planner_options.serialise_all);
 }
 
 }  // namespace bodyspace::plan

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -44,5 +45,20 @@ struct VerifiedPlan {
 
 VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
                            const VerifiedPlanningOptions& options = {});
+
+// The verification loop every strategy shares: `solve(problem, conservative)` plans the
+// problem (conservative: every sub-task serialised, or however the strategy keeps arms apart
+// most); each plan runs through hw::Simulate on `scene`; a rejected one is re-planned first
+// conservatively, then without the sub-task the first violation lies in, until a program passes,
+// `max_attempts` plans were tried or nothing is left to drop (`start_conservative`: from the
+// first plan on). `what` names the strategy in the failure message. The options are the
+// caller's to validate.
+using Replanner = std::function<PlanResult(const AssemblyProblem& problem, bool conservative)>;
+VerifiedPlan VerifyByReplanning(const hw::Cell& cell, const io::Scene& scene,
+                                const hw::SimOptions& sim, int max_attempts, const Replanner& solve,
+                                bool start_conservative = false, const std::string& what = "plan");
+
+// The sub-task a simulator violation lies in (nullptr when none).
+const SubTask* ViolatingSubTask(const PlanResult& plan, const io::SimViolation& violation);
 
 }  // namespace bodyspace::plan
