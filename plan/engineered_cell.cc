@@ -8,6 +8,7 @@
 #include "hw/reachability.h"
 #include "hw/world.h"
 #include "io/error.h"
+#include "plan/jaw_sensor.h"
 
 namespace bodyspace::plan {
 namespace {
@@ -328,23 +329,11 @@ double EngineeredCell::BestJawYaw(const Eigen::Vector3d& p, const io::Scene& sce
 
 double EngineeredCell::J6ForJawYaw(int a, const hw::Joints& q, double yaw) const {
   const hw::Arm& arm = cell_.arms()[a];
-  auto jaw = [&](const hw::Joints& x) {
+  return plan::J6ForJawYaw(arm, q, yaw, [&](const hw::Joints& x) {
     const Eigen::Vector3d axis =
         (arm.world_from_base.linear() * kdl_[a]->BaseFromTcp(x).linear()).col(0);
     return std::atan2(axis.y(), axis.x());
-  };
-  const double now = jaw(q);
-  hw::Joints probe = q;
-  probe[5] += 0.1;
-  const double sign = std::remainder(jaw(probe) - now, 2 * M_PI) > 0 ? 1.0 : -1.0;
-  const double turn = std::remainder(sign * (yaw - now), M_PI);
-  double best = q[5], best_turn = std::numeric_limits<double>::infinity();
-  for (int k = -4; k <= 4; ++k) {
-    const double j6 = q[5] + turn + k * M_PI;
-    if (j6 < arm.work_lower()[5] || j6 > arm.work_upper()[5]) continue;
-    if (std::abs(j6 - q[5]) < best_turn) best_turn = std::abs(j6 - q[5]), best = j6;
-  }
-  return best;
+  });
 }
 
 const EngineeredCell::LinePath& EngineeredCell::Line(int a, const Eigen::Vector3d& point,

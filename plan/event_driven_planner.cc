@@ -565,19 +565,8 @@ class Session {
   // turn within the working range, measured with the jaw sensor.
   double J6ForJawYaw(int a, const hw::Joints& q, double yaw) const {
     const JawSensor& sensor = space_.jaw_sensor(a);
-    const hw::Arm& arm = space_.arm(a);
-    const double now = sensor.JawYaw(q);
-    hw::Joints probe = q;
-    probe[5] += 0.1;
-    const double sign = std::remainder(sensor.JawYaw(probe) - now, 2 * M_PI) > 0 ? 1.0 : -1.0;
-    const double turn = std::remainder(sign * (yaw - now), M_PI);
-    double best = q[5], best_turn = std::numeric_limits<double>::infinity();
-    for (int k = -4; k <= 4; ++k) {
-      const double j6 = q[5] + turn + k * M_PI;
-      if (j6 < arm.work_lower()[5] || j6 > arm.work_upper()[5]) continue;
-      if (std::abs(j6 - q[5]) < best_turn) best_turn = std::abs(j6 - q[5]), best = j6;
-    }
-    return best;
+    return plan::J6ForJawYaw(space_.arm(a), q, yaw,
+                             [&](const hw::Joints& x) { return sensor.JawYaw(x); });
   }
   static void SetJ6(std::vector<hw::Joints>* path, double j6) {
     for (hw::Joints& q : *path) q[5] = j6;
