@@ -6,19 +6,12 @@
 #include "datasets/scene_generator.h"
 #include "hw/sim.h"
 #include "plan/planner_strategy.h"
+#include "tests/plan/layout.h"
 
 namespace bodyspace::plan {
 namespace {
 
-io::Scene Layout(const hw::Cell& cell, datasets::LayoutKind kind, unsigned seed) {
-  datasets::SceneOptions o;
-  o.kind = kind;
-  o.seed = seed;
-  io::Scene scene;
-  const auto s = datasets::GenerateScene(cell, o, &scene);
-  EXPECT_TRUE(s.success) << s.message;
-  return scene;
-}
+using testing::Layout;
 
 const hw::Cell& Reference() {
   static const hw::Cell cell = hw::Cell::Load();

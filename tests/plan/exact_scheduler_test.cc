@@ -7,6 +7,7 @@
 
 #include "datasets/scene_generator.h"
 #include "plan/engineered_planner.h"
+#include "tests/plan/layout.h"
 
 namespace bodyspace::plan {
 namespace {
@@ -17,13 +18,7 @@ const hw::Cell& Reference() {
 }
 
 io::Scene Layout(datasets::LayoutKind kind, unsigned seed) {
-  datasets::SceneOptions o;
-  o.kind = kind;
-  o.seed = seed;
-  io::Scene scene;
-  const auto s = datasets::GenerateScene(Reference(), o, &scene);
-  EXPECT_TRUE(s.success) << s.message;
-  return scene;
+  return testing::Layout(Reference(), kind, seed);
 }
 
 // The scene with its stands and only the first `fuses` fuses.

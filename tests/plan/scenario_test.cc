@@ -5,6 +5,7 @@
 #include "datasets/scene_generator.h"
 #include "hw/sim.h"
 #include "plan/verified_planning.h"
+#include "tests/plan/layout.h"
 #include "tests/plan/plan_fixture.h"
 
 namespace bodyspace::plan {
@@ -12,15 +13,7 @@ namespace {
 
 using testing::Reference;
 
-io::Scene Layout(const hw::Cell& cell, datasets::LayoutKind kind, unsigned seed) {
-  datasets::SceneOptions o;
-  o.kind = kind;
-  o.seed = seed;
-  io::Scene scene;
-  const auto s = datasets::GenerateScene(cell, o, &scene);
-  EXPECT_TRUE(s.success) << s.message;
-  return scene;
-}
+using testing::Layout;
 
 VerifiedPlan PlanChecked(const PlanningSpace& space, const io::Scene& scene) {
   const VerifiedPlan v = PlanAndVerify(space, scene);
