@@ -57,6 +57,17 @@ struct AssemblyPlannerOptions {
   // One arm in the shared cell at a time: every sub-task waits for every earlier one. The
   // conservative plan the verifier falls back to.
   bool serialise_all = false;
+  // An anticipated collision makes the arm wait only until the end of the other's first step
+  // after which the two motions keep clear (false: until the other's sub-task is over).
+  bool wait_for_step = true;
+  // Transits between approach points as straight lines in joint space where the body model
+  // anticipates that the tool stays high (a PMP path otherwise): faster than PMP's task-space
+  // lines, which curve in joint space.
+  bool joint_transits = true;
+  // An arm that reaches a part only into a stand the remaining parts cannot complete leaves it
+  // to an arm that completes a stand with it (until no arm has anything else to do): otherwise
+  // two arms each start a stand and neither is completed.
+  bool keep_stands_completable = true;
   // Cooperation by relocation to the empty area of the shared workspace.
   bool relocation = true;
   learn::ActivityOptions activity;

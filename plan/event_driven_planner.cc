@@ -119,6 +119,7 @@ struct Placed {
   int arm = -1;
   double t_start = 0.0;
   double t_end = 0.0;
+  int first_step = 0;
   int last_step = 0;
   const PredictedMotion* predicted = nullptr;
 };
@@ -196,7 +197,14 @@ class Session {
         if (idle[k]) continue;
         if (a < 0 || builder_.Now(Name(k)) < builder_.Now(Name(a))) a = k;
       }
-      if (a < 0) break;
+      if (a < 0) {
+        // Every arm left its last parts for holes that would spoil a stand another arm could
+        // complete; when no arm moves any more, those holes are better than none.
+        if (spoiling_allowed_) break;
+        spoiling_allowed_ = true;
+        std::fill(idle.begin(), idle.end(), 0);
+        continue;
+      }
       if (!DecideAndCommit(a, &result)) {
         idle[a] = 1;  // until another arm changes the world
         continue;
@@ -342,6 +350,32 @@ class Session {
   // tops of fuses in holes stand 66 mm above the tray, the 51 mm fuses on it lower.
   static constexpr double kTransitClearance = 0.075;
 
+  // Transits (home to above a part, above a part to above its target) need not be straight in
+  // task space, only high enough: a straight line in joint space between the configurations
+  // PMP reached at their ends is the fastest way there (no joint turns back). The body model
+  // anticipates where the tool goes on it; the line is taken when the anticipated TCP nowhere
+  // sinks more than kLineSag below the lower end (a PMP line between the same points keeps
+  // that height), otherwise the PMP path is kept. Returns the line's waypoints after `from`.
+  std::optional<std::vector<hw::Joints>> JointLine(int a, const std::vector<hw::Joints>& through) {
+    if (!options_.joint_transits || through.size() < 2) return std::nullopt;
+    for (std::size_t k = 1; k < through.size(); ++k) {
+      const hw::Joints& q0 = through[k - 1];
+      const hw::Joints& q1 = through[k];
+      const double floor =
+          std::min(bodies_[a].Outputs(q0).z(), bodies_[a].Outputs(q1).z()) - kLineSag;
+      // About one sample per 0.5 deg of the joint that moves most: the TCP's sag between two
+      // samples is then well below a millimetre.
+      const int samples =
+          std::max(2, static_cast<int>(std::ceil((q1 - q0).cwiseAbs().maxCoeff() / 0.0087)));
+      for (int i = 1; i < samples; ++i) {
+        const hw::Joints q = q0 + (q1 - q0) * (static_cast<double>(i) / samples);
+        if (bodies_[a].Outputs(q).z() < floor) return std::nullopt;
+      }
+    }
+    return std::vector<hw::Joints>(through.begin() + 1, through.end());
+  }
+  static constexpr double kLineSag = 0.003;  // m
+
   // The approach heights to try, highest first.
   std::vector<double> ApproachHeights() const {
     std::vector<double> h;
@@ -451,6 +485,7 @@ class Session {
     // A transit that starts or ends low would carry the part's bottom through the tops of the
     // fuses standing on the tray or in holes: it goes over a via point halfway, high enough.
     std::optional<ReachResult> via;
+    std::optional<hw::Joints> via_q;
     if (std::min(g.height, above_height) < kTransitClearance) {
       const Eigen::Vector3d mid = 0.5 * (grasp + tcp_target);
       for (double h : ApproachHeights()) {
@@ -461,6 +496,7 @@ class Session {
       if (via) {
         auto over = Reach(a, via->q, tcp_target + Eigen::Vector3d(0, 0, above_height), &w);
         if (over) {
+          via_q = via->q;
           via->joint_path.insert(via->joint_path.end(), over->joint_path.begin() + 1,
                                  over->joint_path.end());
           via->q = over->q;
@@ -473,9 +509,22 @@ class Session {
       *why = "PMP does not reach the target: " + w;
       return std::nullopt;
     }
+    ReachResult to_grasp = g.above, down = g.at;
+    if (auto line = JointLine(a, {space_.arm(a).home(), to_grasp.q})) {
+      to_grasp.joint_path = {space_.arm(a).home()};
+      to_grasp.joint_path.insert(to_grasp.joint_path.end(), line->begin(), line->end());
+    }
+    {
+      std::vector<hw::Joints> through = {lift->q};
+      if (via_q) through.push_back(*via_q);
+      through.push_back(above->q);
+      if (auto line = JointLine(a, through)) {
+        above->joint_path = {lift->q};
+        above->joint_path.insert(above->joint_path.end(), line->begin(), line->end());
+      }
+    }
     // Turn the jaws so that the fingers clear the neighbours: j6 moves neither the TCP nor
     // the flange, so the model's anticipation stays what it was.
-    ReachResult to_grasp = g.above, down = g.at;
     const double grasp_j6 = J6ForJawYaw(a, down.q, BestJawYaw(grasp, &part, -1));
     BlendJ6(&to_grasp.joint_path, grasp_j6);
     SetJ6(&down.joint_path, grasp_j6);
@@ -665,6 +714,18 @@ class Session {
     return out;
   }
 
+  // Whether some arm other than `except` can bring the part into a hole of a stand that the
+  // parts left can still complete (not a fallback hole).
+  bool SomeArmCompletesWithIt(const Part& p, int except) {
+    for (int b = 0; b < space_.num_arms(); ++b) {
+      if (b == except || problem_.Excluded(Name(b), p.id)) continue;
+      if (!ReachPoint(b, GraspPoint(p)).ok) continue;
+      std::vector<int> fallback;
+      if (!Holes(b, p, &fallback).empty()) return true;
+    }
+    return false;
+  }
+
   // Whether some arm other than `except` can bring the part to a free hole itself.
   bool SomeArmDoesItDirectly(const Part& p, int except) {
     for (int b = 0; b < space_.num_arms(); ++b) {
@@ -741,6 +802,10 @@ class Session {
       if (relocate_first && !SomeArmDoesItDirectly(p, a)) {
         if (auto c = Relocation(a, i, score)) return c;
       }
+      // A fallback hole starts a stand the parts left cannot complete: leave the part to an
+      // arm that completes one with it, until no arm has anything else to do.
+      if (options_.keep_stands_completable && !spoiling_allowed_ && SomeArmCompletesWithIt(p, a))
+        continue;
       if (auto c = try_holes(fallback)) return c;
     }
     return std::nullopt;
@@ -835,6 +900,7 @@ class Session {
   }
   // Empty places tried per relocation (each costs a few internal simulations).
   static constexpr int kRelocationTries = 40;
+  bool spoiling_allowed_ = false;
   // m above the tray: the map's lower layer, where parts lie (a fuse's grasp point is 41 mm
   // up, its approach points 45-100 mm above that).
   static constexpr double kLowerLayer = 0.15;
@@ -875,9 +941,25 @@ class Session {
           if (conflict) decision.conflicts.push_back(0.5 * (pa + pb));
         }
         if (conflict) {
-          t = other.t_end;
+          // Not necessarily until the other is home: until the end of its first step after
+          // which the whole of this motion keeps clear of the rest of the other's. The wait is
+          // on that step's end, an event both controllers see, not on a clock.
+          int step = other.last_step;
+          if (!options_.serialise_all && options_.wait_for_step) {
+            const io::ArmProgram& steps = builder_.ArmSteps(Name(other.arm));
+            for (int k = other.first_step; k < other.last_step; ++k) {
+              const double end = steps.steps[k].t_end;
+              if (end <= t + 1e-9) continue;
+              if (checker_.Clearance(*mine, end, *other.predicted, other.t_start) >=
+                  checker_.options().threshold) {
+                step = k;
+                break;
+              }
+            }
+          }
+          t = builder_.ArmSteps(Name(other.arm)).steps[step].t_end;
           wait_arm = other.arm;
-          wait_step = other.last_step;
+          wait_step = step;
           wait_reason = options_.serialise_all ? "serial" : "collision";
           moved = true;
         }
@@ -927,7 +1009,7 @@ class Session {
     }
     s.t_end = builder_.Now(Name(a));
     s.last_step = static_cast<int>(builder_.ArmSteps(Name(a)).steps.size()) - 1;
-    placed_.push_back({a, s.t_start, s.t_end, s.last_step, mine});
+    placed_.push_back({a, s.t_start, s.t_end, s.first_step, s.last_step, mine});
 
     if (choice->hole >= 0) {
       holes_[choice->hole].taken = true;

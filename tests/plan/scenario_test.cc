@@ -157,5 +157,59 @@ TEST(Scenario, ImpossibleFuseReportedRestDone) {
   EXPECT_TRUE(reported);
 }
 
+// Six fuses, three stands of three holes: every insertion that opens a third stand leaves two
+// stands incomplete. Two arms deciding alone each start a stand of their own side unless an arm
+// leaves a part it can only put into a stand the rest cannot complete to the arm that can.
+TEST(Scenario, RedundantNeverOpensAStandTheRestCannotComplete) {
+  const auto& f = Reference();
+  int layouts = 0, spoilt = 0, spoilt_without = 0;
+  for (std::uint64_t seed = 3; seed <= 12; ++seed) {
+    const io::Scene scene = Layout(f.cell, datasets::LayoutKind::kRedundant, seed);
+    VerifiedPlanningOptions o;
+    const VerifiedPlan v = PlanAndVerify(f.space, scene, o);
+    ASSERT_TRUE(v.verified) << v.BriefReport();
+    o.planner.keep_stands_completable = false;
+    const VerifiedPlan without = PlanAndVerify(f.space, scene, o);
+    ASSERT_TRUE(without.verified) << without.BriefReport();
+    const auto& r = v.verification.report;
+    std::cerr << "seed " << seed << ": " << r.parts_inserted << " inserted, "
+              << r.assemblies_completed
+              << " stands; without: " << without.verification.report.parts_inserted << ", "
+              << without.verification.report.assemblies_completed << "\n";
+    if (r.parts_inserted < 6) continue;  // the small test models leave a fuse out of reach
+    ++layouts;
+    spoilt += r.assemblies_completed < 2;
+    spoilt_without += without.verification.report.parts_inserted == 6 &&
+                      without.verification.report.assemblies_completed < 2;
+  }
+  EXPECT_GE(layouts, 4);
+  EXPECT_EQ(spoilt, 0);
+  // The rule is what makes the difference on some of these layouts.
+  EXPECT_GE(spoilt_without, 1);
+}
+
+// The motion model: transits as joint-space lines between the approach configurations and
+// waits on the other arm's step that ends the conflict (not on its whole sub-task) make the
+// plan faster, and it still passes the simulator.
+TEST(Scenario, JointTransitsAndStepWaitsShortenTheMakespan) {
+  const auto& f = Reference();
+  double with = 0.0, without = 0.0;
+  for (std::uint64_t seed : {102u, 105u}) {
+    const io::Scene scene = Layout(f.cell, datasets::LayoutKind::kScattered, seed);
+    VerifiedPlanningOptions o;
+    const VerifiedPlan fast = PlanChecked(f.space, scene);
+    ASSERT_TRUE(fast.verified) << fast.BriefReport();
+    o.planner.joint_transits = false;
+    o.planner.wait_for_step = false;
+    const VerifiedPlan slow = PlanAndVerify(f.space, scene, o);
+    ASSERT_TRUE(slow.verified) << slow.BriefReport();
+    if (fast.plan.insertions != slow.plan.insertions) continue;
+    with += fast.plan.makespan;
+    without += slow.plan.makespan;
+  }
+  ASSERT_GT(without, 0.0);
+  EXPECT_LT(with, 0.8 * without) << with << " s vs " << without << " s";
+}
+
 }  // namespace
 }  // namespace bodyspace::plan
