@@ -9,8 +9,11 @@
 //    minimum approach height, 45 mm: a fuse must be lifted out of the fingers' way and enter
 //    a hole from above its opening);
 //  - planning time (floor 1 s, aim 0.2 s for six fuses and two stands, one core), makespan,
-//    waits and relocations per kind.
-//   bodyspace-bench-plan [--models MODELS_DIR] [--layouts 200] [--out plan_bench.json]
+//    waits and relocations per kind;
+//  - planning time against the number of parts (issue 8): random layouts of N fuses and N / 3
+//    three-hole stands for every N of --sweep (6, 12, 24, 48 by default), --sweep-seeds each.
+//   bodyspace-bench-plan [--models MODELS_DIR] [--layouts 200] [--sweep 6,12,24,48]
+//                        [--sweep-seeds 3] [--out plan_bench.json]
 // Without --models the small models of the planner tests are used (trained once, cached).
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -77,6 +80,11 @@ int main(int argc, char** argv) {
   app.add_option("--models", models, "models directory (<arm>/body, <arm>/space)");
   app.add_option("--cell", cell_path, "cell file");
   app.add_option("--layouts", layouts, "random layouts (kinds round robin)");
+  std::vector<int> sweep = {6, 12, 24, 48};
+  int sweep_seeds = 3;
+  app.add_option("--sweep", sweep, "fuse counts of the planning-time sweep (0: none)")
+      ->delimiter(',');
+  app.add_option("--sweep-seeds", sweep_seeds, "random layouts per fuse count");
   app.add_option("--out", out, "JSON result file");
   CLI11_PARSE(app, argc, argv);
   try {
@@ -170,6 +178,48 @@ int main(int argc, char** argv) {
       print(kind, result["per_kind"][kind]);
     }
     print("all", result["all"]);
+    // Planning time against size: the event loop plans every sub-task against every placed
+    // one, so time grows faster than the number of parts.
+    nlohmann::json sweep_rows = nlohmann::json::array();
+    if (!(sweep.size() == 1 && sweep[0] == 0) && sweep_seeds > 0) {
+      std::printf("\n%-6s %7s %9s %9s %9s %9s %9s\n", "fuses", "layouts", "inserted", "pass%",
+                  "plan med", "plan max", "makespan");
+    }
+    for (int n : sweep) {
+      if (n <= 0 || sweep_seeds <= 0) continue;
+      std::vector<double> plan_s, makespan;
+      int generated = 0, passed = 0, inserted = 0, maximum = 0;
+      // 48 fuses and 16 stands crowd the tray: the generator gives up on some seeds.
+      for (int k = 0; k < 10 * sweep_seeds && generated < sweep_seeds; ++k) {
+        datasets::SceneOptions so;
+        so.kind = datasets::LayoutKind::kRandom;
+        so.seed = 20000 + 100 * n + k;
+        so.counts = {{"fuse-14x51", n}, {"stand-3x14", (n + 2) / 3}};
+        io::Scene scene;
+        if (!datasets::GenerateScene(cell, so, &scene).success) continue;
+        ++generated;
+        maximum += ReachableMaximum(cell, scene, hw::kMinApproachHeight);
+        const plan::VerifiedPlan v = plan::PlanAndVerify(space, scene);
+        passed += v.verified && hw::Simulate(cell, scene, v.plan.program).ok();
+        inserted += v.verified ? v.verification.report.parts_inserted : 0;
+        plan_s.push_back(v.plan.planning_time);
+        if (v.verified) makespan.push_back(v.plan.makespan);
+      }
+      const nlohmann::json row = {
+          {"fuses", n},
+          {"layouts", generated},
+          {"inserted", inserted},
+          {"reachable_maximum", maximum},
+          {"written_passing_sim_pct", generated ? 100.0 * passed / generated : NAN},
+          {"planning_s", {{"median", Percentile(plan_s, 0.5)}, {"max", Percentile(plan_s, 1.0)}}},
+          {"makespan_s_median", Percentile(makespan, 0.5)}};
+      std::printf("%-6d %7d %5d/%-3d %9.1f %8.3fs %8.3fs %8.1fs\n", n, generated, inserted, maximum,
+                  row["written_passing_sim_pct"].get<double>(),
+                  row["planning_s"]["median"].get<double>(), row["planning_s"]["max"].get<double>(),
+                  row["makespan_s_median"].get<double>());
+      sweep_rows.push_back(row);
+    }
+    result["planning_time_vs_parts"] = sweep_rows;
     io::WriteFileAtomic(out, result.dump(2) + "\n");
     std::cout << "wrote " << out << "\n";
   } catch (const std::exception& e) {

@@ -90,8 +90,7 @@ int main(int argc, char** argv) {
         const plan::KdlIkResult ik = kdl.SolveTopDown(p, arm.description.home);
         kdl_cpu += ThreadCpuSeconds() - k0;
         const double ik_err = (arm.TcpInWorld(ik.q) - p).norm();
-        const double ik_axis =
-            std::acos(std::clamp(-arm.ToolAxisInWorld(ik.q).z(), -1.0, 1.0));
+        const double ik_axis = std::acos(std::clamp(-arm.ToolAxisInWorld(ik.q).z(), -1.0, 1.0));
         const bool ik_ok = ik.ok() && ik_err <= 1e-3 && ik_axis <= 2.0 * M_PI / 180.0;
         if (truth) {
           ++reachable;
@@ -114,8 +113,8 @@ int main(int argc, char** argv) {
       const double ms = 1e3 * cpu_seconds / targets;
       const double kdl_share = reachable ? 100.0 * kdl_reached / reachable : NAN;
       const double kdl_ms = 1e3 * kdl_cpu / targets;
-      std::printf("%-8s %9d %9.2f %9d %9.2f %10.3f %10.3f %9.3f %9.2f %9.3f\n",
-                  arm.name().c_str(), reachable, reached_share, unreachable, flagged_share,
+      std::printf("%-8s %9d %9.2f %9d %9.2f %10.3f %10.3f %9.3f %9.2f %9.3f\n", arm.name().c_str(),
+                  reachable, reached_share, unreachable, flagged_share,
                   Percentile(closed_err, 0.99) * 1e3, Percentile(open_err, 0.99) * 1e3, ms,
                   kdl_share, kdl_ms);
       result["arms"][arm.name()] = {
