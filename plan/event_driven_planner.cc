@@ -467,6 +467,15 @@ class Session {
     // tray) as high as the arm came down, across, down from the highest approach point the
     // arm reaches over the target.
     auto lift = Reach(a, g.at.q, grasp + Eigen::Vector3d(0, 0, g.height), &w, true);
+    if (!lift && !g.at.joint_path.empty()) {
+      // At the edge of the reach the relaxation from the grasp configuration can stall where
+      // the descent did not: back up the way the arm came down. Its first samples undo the
+      // descent's last correction (a fraction of a millimetre, within the tray contact
+      // tolerance); the simulator judges it.
+      lift = g.at;
+      std::reverse(lift->joint_path.begin(), lift->joint_path.end());
+      lift->q = g.above.q;
+    }
     if (!lift) {
       *why = "PMP does not lift the part: " + w;
       return std::nullopt;
