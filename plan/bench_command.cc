@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   plan::PlanBenchOptions o;
   std::string kinds = "all";
   bool no_figures = false, no_exact = false;
+  std::string scenes = "detected";
   return io::StageMain(
       argc, argv, "bench",
       "benchmarks: 'plan' runs the neural, engineered and exact planners on the same scenes",
@@ -38,10 +39,20 @@ int main(int argc, char** argv) {
                          "largest layout (fuses) the exact reference is run on")
             ->capture_default_str();
         plan->add_flag("--no-exact", no_exact, "do not run the exact reference");
+        plan->add_option("--scenes", scenes,
+                         "detected: plan on the scene perceived from a simulated camera frame "
+                         "and judge on the true layout; true: plan on the true layout")
+            ->check(CLI::IsMember({"detected", "true"}))
+            ->capture_default_str();
+        plan->add_option("--detection-margin", o.detection_margin,
+                         "m added to the simulator's object margins when verifying on a "
+                         "detected scene")
+            ->capture_default_str();
         plan->add_flag("--no-figures", no_figures, "do not write the box plots");
         return [&]() {
           o.figures = !no_figures;
           o.run_exact = !no_exact;
+          o.detected_scenes = scenes == "detected";
           if (kinds != "all") {
             o.kinds.clear();
             std::stringstream list(kinds);

@@ -7,12 +7,15 @@
 #include <map>
 #include <sstream>
 
+#include "hw/render.h"
+#include "hw/scene_matching.h"
 #include "hw/sim.h"
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/manifest.h"
 #include "io/plot.h"
 #include "io/progress.h"
+#include "perception/perceive.h"
 #include "plan/arm_models.h"
 
 namespace bodyspace::plan {
@@ -118,6 +121,8 @@ bool PlanBenchOptions::IsValid(std::string* error) const {
       return fail("kinds: 'random' needs counts; not benched");
   }
   if (seeds < 1) return fail("seeds: must be >= 1, got " + std::to_string(seeds));
+  if (!(detection_margin >= 0.0 && detection_margin <= 0.05))
+    return fail("detection_margin: must be in [0, 0.05] m");
   if (out_dir.empty()) return fail("out_dir: an output directory is required");
   std::string nested;
   if (!neural.IsValid(&nested)) return fail("neural." + nested);
@@ -219,6 +224,23 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
   if (neural) space = std::make_unique<PlanningSpace>(cell, models);
   io::ArtifactWriter writer(options.out_dir, "bench-plan", options.overwrite);
 
+  std::unique_ptr<perception::Perceiver> perceiver;
+  if (options.detected_scenes) {
+    perceiver = std::make_unique<perception::Perceiver>(cell.description(),
+                                                        perception::PerceptionOptions{});
+  }
+  // Verification on a detected scene allows for the camera's pose error; the final judgement
+  // on the true layout does not.
+  VerifiedPlanningOptions neural_options = options.neural;
+  EngineeredVerifiedOptions engineered_options = options.engineered;
+  if (options.detected_scenes) {
+    for (hw::SimOptions* sim : {&neural_options.sim, &engineered_options.sim}) {
+      sim->arm_object_margin += options.detection_margin;
+      sim->part_object_margin += options.detection_margin;
+    }
+  }
+  int perception_failures = 0, unseen = 0, phantoms = 0;
+
   const int total = static_cast<int>(options.kinds.size()) * options.seeds;
   io::Progress progress("bench plan", total);
   int done = 0;
@@ -228,15 +250,58 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       datasets::SceneOptions so;
       so.kind = kind;
       so.seed = seed;
-      io::Scene scene;
-      const datasets::SceneSummary layout = datasets::GenerateScene(cell, so, &scene);
+      io::Scene truth;
+      datasets::SceneSummary layout = datasets::GenerateScene(cell, so, &truth);
       PlanBenchRun base;
       base.kind = datasets::ToString(kind);
       base.seed = seed;
       if (layout.success) {
-        for (const io::SceneObject& o : scene.objects)
+        for (const io::SceneObject& o : truth.objects)
           base.parts += !cell.catalogue().Get(o.kind).IsStand();
       }
+      // What the planners see, and the true layout under the names they use.
+      io::Scene seen = truth, judged = truth;
+      std::string seen_note;
+      if (layout.success && perceiver) {
+        hw::RenderOptions render;
+        render.noise = hw::DepthNoise::kKinect;
+        render.seed = seed;
+        io::Frame frame;
+        const hw::RenderSummary rs =
+            hw::RenderScene(render, hw::SceneMeshOptions{}, cell.description(), truth, {}, &frame);
+        perception::PerceptionSummary ps;
+        if (rs.IsSuccess()) {
+          seen = io::Scene{};
+          try {
+            ps = perceiver->Run(perception::FramePoints(frame), &seen);
+          } catch (const Error& e) {
+            ps.message = e.what();
+          }
+        }
+        if (!rs.IsSuccess() || !ps.IsSuccess()) {
+          ++perception_failures;
+          layout.success = false;
+          layout.message = "perception: " + (rs.IsSuccess() ? ps.BriefReport() : rs.BriefReport());
+        } else {
+          const hw::SceneMatch match = hw::MatchToPlannedScene(truth, seen, cell.catalogue());
+          judged = match.truth_as_planned;
+          unseen += static_cast<int>(match.unseen.size());
+          phantoms += static_cast<int>(match.phantoms.size());
+          std::ostringstream n;
+          n << "detected " << seen.objects.size() << " of " << truth.objects.size() << " objects";
+          if (!match.unseen.empty()) n << ", " << match.unseen.size() << " unseen";
+          if (!match.phantoms.empty()) n << ", " << match.phantoms.size() << " phantom";
+          seen_note = n.str() + "; ";
+        }
+      }
+      // The simulator's last word, on the true layout.
+      hw::SimOptions judge = options.engineered.sim;
+      if (perceiver) judge.check_scene_digest = false;  // the program is for the detected scene
+      auto judge_program = [&](const io::Program& program, PlanBenchRun* r) {
+        const hw::SimulationSummary sim = hw::Simulate(cell, judged, program, judge);
+        r->verified = sim.ok();
+        FromSimulation(sim, r);
+      };
       std::vector<PlanBenchRun> runs;
       for (const char* name : kStrategies) {
         PlanBenchRun r = base;
@@ -247,27 +312,27 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
           continue;
         }
         const std::string strategy = name;
-        if (strategy == "neural") {
-          if (!neural) {
+        if (strategy == "neural" || strategy == "engineered") {
+          if (strategy == "neural" && !neural) {
             r.note = "no models given";
           } else {
-            FromPlan(PlanAndVerify(*space, scene, options.neural), &r);
+            const VerifiedPlan v = strategy == "neural"
+                                       ? PlanAndVerify(*space, seen, neural_options)
+                                       : PlanAndVerifyEngineered(cell, seen, engineered_options);
+            FromPlan(v, &r);
+            if (v.verified && perceiver) judge_program(v.plan.program, &r);
+            r.note = seen_note + r.note;
           }
-        } else if (strategy == "engineered") {
-          FromPlan(PlanAndVerifyEngineered(cell, scene, options.engineered), &r);
         } else if (options.run_exact) {
-          const ExactSummary e = SolveExact(cell, scene, options.exact);
-          r.note = e.BriefReport();
+          const ExactSummary e = SolveExact(cell, seen, options.exact);
+          r.note = seen_note + e.BriefReport();
           r.planning_time = e.search_time;
           if (e.status == ExactStatus::kOptimal || e.status == ExactStatus::kTimeout) {
             r.ran = true;
             r.proven = e.proven();
             r.relocations = e.plan.relocations;
             r.waits = e.plan.waits;
-            const hw::SimulationSummary sim =
-                hw::Simulate(cell, scene, e.plan.program, options.engineered.sim);
-            r.verified = sim.ok();
-            FromSimulation(sim, &r);
+            judge_program(e.plan.program, &r);
           }
         }
         runs.push_back(r);
@@ -407,6 +472,11 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
                             {"first_seed", options.first_seed},
                             {"neural", neural},
                             {"exact_time_limit_s", options.exact.time_limit},
+                            {"scenes", options.detected_scenes ? "detected" : "true"},
+                            {"detection_margin_m", options.detection_margin},
+                            {"perception_failures", perception_failures},
+                            {"unseen_objects", unseen},
+                            {"phantom_detections", phantoms},
                             {"wall_time_s", summary.wall_time},
                             {"aggregates", aggregates},
                             {"runs", runs}};
@@ -416,6 +486,13 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
      << "Code " << io::CodeVersion() << ", " << options.seeds << " seeds per kind (from "
      << options.first_seed << "), exact time limit " << options.exact.time_limit << " s, "
      << Fixed(summary.wall_time, 0) << " s in all.\n\n"
+     << (options.detected_scenes
+             ? "Every planner planned on the scene perceived from a simulated Kinect frame of the "
+               "layout and was judged by the simulator on the true layout (" +
+                   std::to_string(perception_failures) + " perception failures, " +
+                   std::to_string(unseen) + " unseen objects, " + std::to_string(phantoms) +
+                   " phantom detections over all layouts).\n\n"
+             : std::string("Every planner planned on the true layout.\n\n"))
      << "completed / possible: stands completed (simulator) over the seeds / what the exact "
         "reference proved possible (else the best any planner did). makespan / optimal: only "
         "runs that did as much as the proven optimum (their count in brackets). The exact "

@@ -12,11 +12,14 @@
 namespace bodyspace::plan {
 
 // `bodyspace bench plan` (issue 8): for every layout kind and seed, the neural framework, the
-// engineered baseline and the exact reference on the same scene and cell. Every program is the
-// one the planner hands out after the cell simulator accepted it; the exact schedule's program
-// is simulated too. Writes a "bench-plan" artifact: results.json (every run and the per-kind
-// aggregates), results.md (a table per kind and the floors) and box plots
-// (figures/makespan_<kind>.png, figures/ratio.png).
+// engineered baseline and the exact reference on the same scene and cell. By default that scene
+// is the one the cell's camera shows: the layout is rendered (simulated Kinect depth, seeded by
+// the layout's seed) and perceived, every planner plans on the detected scene (verifying with
+// the simulator's margins widened by detection_margin, as `bodyspace plan` does), and every
+// program is then judged on the TRUE layout, its objects renamed after their detections
+// (hw::MatchToPlannedScene). The numbers reported are that final simulation's. Writes a
+// "bench-plan" artifact: results.json (every run and the per-kind aggregates), results.md (a table
+// per kind and the floors) and box plots (figures/makespan_<kind>.png, figures/ratio.png).
 struct PlanBenchOptions {
   std::string cell_path;   // empty: the built-in reference cell
   std::string models_dir;  // <arm>/body and <arm>/space; empty: the neural planner is not run
@@ -30,6 +33,9 @@ struct PlanBenchOptions {
   bool overwrite = false;
   bool figures = true;
   bool run_exact = true;
+  // Plan on the perceived scene (see above); false: on the true layout.
+  bool detected_scenes = true;
+  double detection_margin = 0.003;  // m, as `bodyspace plan --detection-margin`
   VerifiedPlanningOptions neural;
   EngineeredVerifiedOptions engineered;
   ExactSchedulerOptions exact = [] {
