@@ -36,6 +36,10 @@ TEST(PlanBench, WritesResultsForEveryPlannerThatRan) {
   std::ifstream in(out / "results.json");
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_EQ(j["format"], "bodyspace.bench-plan/1");
+  // Planned on what the camera saw, judged on the true layout.
+  EXPECT_EQ(j["scenes"], "detected");
+  EXPECT_EQ(j["perception_failures"], 0);
+  EXPECT_NE(s.runs[1].note.find("detected"), std::string::npos) << s.runs[1].note;
   EXPECT_EQ(j["runs"].size(), 3u);
   EXPECT_TRUE(j["aggregates"]["structured"].contains("engineered"));
   EXPECT_TRUE(std::filesystem::exists(out / "results.md"));
@@ -51,6 +55,10 @@ TEST(PlanBench, OptionsAreValidated) {
   o.seeds = 0;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("seeds"), std::string::npos);
+  o.seeds = 1;
+  o.detection_margin = -0.001;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("detection_margin"), std::string::npos);
 }
 
 }  // namespace
