@@ -78,15 +78,6 @@ target_compile_definitions(bodyspace_pcl INTERFACE ${PCL_DEFINITIONS})
 # Where the built-in reference cell lives; BODYSPACE_DATA_DIR in the environment overrides it.
 set(BODYSPACE_DATA_DIR "${CMAKE_SOURCE_DIR}/hw/data")
 
-# Code version stamped into every manifest.
-execute_process(COMMAND git describe --always --dirty --tags
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE BODYSPACE_GIT_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT BODYSPACE_GIT_VERSION)
-  set(BODYSPACE_GIT_VERSION "unknown")
-endif()
-
 # ---- Helpers -------------------------------------------------------------------------------
 # bodyspace_folder_library(<folder> DEPS ...): one static library per source folder from the
 # folder's *.cc files; *_command.cc files become stage executables bodyspace-<stage>.

@@ -2,9 +2,17 @@
 bodyspace_folder_library(io DEPS Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11
                          spdlog::spdlog OpenSSL::Crypto SQLite::SQLite3 bodyspace_pcl ${OpenCV_LIBS})
 target_compile_definitions(bodyspace_io PRIVATE
-  BODYSPACE_DEFAULT_DATA_DIR="${BODYSPACE_DATA_DIR}"
-  BODYSPACE_CODE_VERSION="${BODYSPACE_GIT_VERSION}")
+  BODYSPACE_DEFAULT_DATA_DIR="${BODYSPACE_DATA_DIR}")
+# The code version of every manifest, from `git describe` at build (not configure) time.
+set(BODYSPACE_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/io/code_version.h)
+add_custom_target(bodyspace_code_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${BODYSPACE_VERSION_HEADER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/code_version.cmake
+  BYPRODUCTS ${BODYSPACE_VERSION_HEADER}
+  COMMENT "code version")
+add_dependencies(bodyspace_io bodyspace_code_version)
+target_include_directories(bodyspace_io PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # The front: `bodyspace <stage>` runs bodyspace-<stage> from its own directory (git style).
 add_executable(bodyspace ${CMAKE_CURRENT_SOURCE_DIR}/front/bodyspace_main.cc)
 target_link_libraries(bodyspace PRIVATE bodyspace_io)
-target_compile_definitions(bodyspace PRIVATE BODYSPACE_VERSION="${PROJECT_VERSION}-${BODYSPACE_GIT_VERSION}")
+target_compile_definitions(bodyspace PRIVATE BODYSPACE_PROJECT_VERSION="${PROJECT_VERSION}")

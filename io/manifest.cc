@@ -14,9 +14,7 @@
 #include "io/sha256.h"
 #include "io/stage.h"
 
-#ifndef BODYSPACE_CODE_VERSION
-#define BODYSPACE_CODE_VERSION "unknown"
-#endif
+#include "io/code_version.h"  // generated in the build tree
 
 namespace bodyspace::io {
 namespace fs = std::filesystem;

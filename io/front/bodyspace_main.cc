@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "io/manifest.h"
 #include "io/stage.h"
 
 namespace fs = std::filesystem;
@@ -71,7 +72,7 @@ int main(int argc, char** argv) {
   const std::string stage = argv[1];
   if (stage == "-h" || stage == "--help" || stage == "help") return Usage(dir, std::cout);
   if (stage == "--version") {
-    std::cout << "bodyspace " << BODYSPACE_VERSION << "\n";
+    std::cout << "bodyspace " << BODYSPACE_PROJECT_VERSION << "-" << bodyspace::io::CodeVersion() << "\n";
     return 0;
   }
   const fs::path exe = dir / (kPrefix + stage);
