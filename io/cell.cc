@@ -153,6 +153,17 @@ CellDescription CellDescriptionFromJson(const json& j, const std::string& source
     }
   }
 
+  if (f.Has("keep_out")) {
+    for (const auto& k : f.Array("keep_out")) {
+      KeepOutBox box;
+      box.name = k.String("name");
+      box.min = k.Vector("min", 3);
+      box.max = k.Vector("max", 3);
+      if ((box.max - box.min).minCoeff() <= 0.0) k.Fail("max", "must exceed min on every axis");
+      cell.keep_out.push_back(box);
+    }
+  }
+
   if (f.Has("camera")) {
     const JsonFields c = f.Child("camera");
     cell.camera.width = c.Int("width");
@@ -234,6 +245,11 @@ json CellDescriptionToJson(const CellDescription& cell) {
                  {"cx", c.cx}, {"cy", c.cy},
                  {"position", VecToJson<3>(Eigen::Vector3d(c.world_from_camera.translation()))},
                  {"rotation", rot}};
+  // Written only when present, so cells without keep-out boxes serialise as before.
+  for (const auto& k : cell.keep_out) {
+    j["keep_out"].push_back(
+        {{"name", k.name}, {"min", VecToJson<3>(k.min)}, {"max", VecToJson<3>(k.max)}});
+  }
   j["catalogue"] = json::array();
   for (const auto& k : cell.catalogue.kinds) j["catalogue"].push_back(KindToJson(k));
   return j;

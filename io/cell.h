@@ -44,6 +44,14 @@ struct CameraDescription {
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
 };
 
+// A region no arm may enter (fixtures, a wall, the operator's side), axis-aligned in the world
+// frame, m. Checked by the real-arm babbling before a goal is sent; optional in the cell file.
+struct KeepOutBox {
+  std::string name;
+  Eigen::Vector3d min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max = Eigen::Vector3d::Zero();
+};
+
 struct CellDescription {
   std::string name;
   std::string source;  // the cell file's path
@@ -51,6 +59,7 @@ struct CellDescription {
   TrayDescription tray;
   CameraDescription camera;
   Catalogue catalogue;
+  std::vector<KeepOutBox> keep_out;
 
   const ArmDescription& Arm(const std::string& name) const;  // throws Error if unknown
   std::vector<std::string> ArmNames() const;
