@@ -49,6 +49,12 @@ const char* ToString(BabbleStatus status) {
     case BabbleStatus::kSuccess: return "success";
     case BabbleStatus::kInvalidOptions: return "invalid options";
     case BabbleStatus::kVolumeUnreachable: return "volume unreachable";
+    case BabbleStatus::kUnsafeStart:
+      return "unsafe start";
+    case BabbleStatus::kDriverFailed:
+      return "driver failed";
+    case BabbleStatus::kGoalNotReached:
+      return "goal not reached";
   }
   return "unknown";
 }
@@ -57,7 +63,9 @@ std::string BabbleSummary::BriefReport() const {
   std::ostringstream s;
   s.precision(3);
   if (!IsSuccess()) {
-    s << "babble " << arm << ": " << ToString(status) << ": " << message;
+    s << "babble " << arm << ": " << ToString(status)
+      << (driver_status.empty() ? "" : " (" + driver_status + ")") << ": " << message;
+    if (!driver.empty()) s << " (" << samples << " samples recorded before)";
     return s.str();
   }
   s << "babble " << arm << ": " << samples << " samples from " << moves << " moves ("
@@ -70,13 +78,17 @@ std::string BabbleSummary::FullReport() const {
   s.precision(4);
   s << "Babbling summary\n"
     << "  arm                 " << arm << "\n"
-    << "  status              " << ToString(status) << (message.empty() ? "" : ": " + message) << "\n"
+    << "  status              " << ToString(status) << (message.empty() ? "" : ": " + message)
+    << "\n"
     << "  samples kept        " << samples << " of " << samples_seen << " sampled\n"
     << "  moves               " << moves << "\n"
     << "  goals rejected      " << goals_rejected << " (outside volume or in the table)\n"
     << "  paths rejected      " << paths_rejected << " (would touch the table)\n"
     << "  simulated motion    " << simulated_time << " s\n"
     << "  wall time           " << wall_time << " s\n"
+    << (driver.empty() ? std::string()
+                       : "  driver              " + driver + ", " + std::to_string(points_sent) +
+                             " points accepted\n")
     << "  TCP box min (m)     " << tcp_min.transpose() << "\n"
     << "  TCP box max (m)     " << tcp_max.transpose() << "\n";
   return s.str();

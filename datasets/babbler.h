@@ -44,7 +44,16 @@ struct BabbleOptions {
   bool IsValid(std::string* error) const;
 };
 
-enum class BabbleStatus { kSuccess, kInvalidOptions, kVolumeUnreachable };
+// kUnsafeStart, kDriverFailed and kGoalNotReached come from babbling through a driver
+// (driver_babbler.h); the log recorded up to then is kept.
+enum class BabbleStatus {
+  kSuccess,
+  kInvalidOptions,
+  kVolumeUnreachable,
+  kUnsafeStart,     // the arm stands where babbling must not start (limits, table, keep-out)
+  kDriverFailed,    // connection lost, point refused, controller timeout or fault
+  kGoalNotReached,  // the arm did not arrive at an accepted goal in time
+};
 const char* ToString(BabbleStatus status);
 
 struct BabbleSummary {
@@ -58,6 +67,11 @@ struct BabbleSummary {
   int paths_rejected = 0;       // goals whose path to them would touch the table
   double simulated_time = 0.0;  // s of arm motion
   double wall_time = 0.0;       // s
+  // Babbling through a driver only.
+  std::string driver;           // ArmDriver::Describe(); empty for the built-in simulation
+  std::string driver_status;    // hw::ToString(DriverStatus) of the failure, if any
+  int points_sent = 0;          // trajectory points the controller accepted
+  double speed_override = 0.0;  // used, after the cap
   Eigen::Vector3d tcp_min = Eigen::Vector3d::Zero();
   Eigen::Vector3d tcp_max = Eigen::Vector3d::Zero();
 
