@@ -37,20 +37,21 @@ std::string DeploySummary::BriefReport() const {
 std::string DeploySummary::TransferSteps() const {
   std::ostringstream s;
   s << "Transfer to the " << arm << " controller (CS8, VAL3 s7):\n"
-    << "  1. Copy the folder " << application << "/ into the controller's /usr/usrapp/, by FTP\n"
-    << "     in binary mode (ftp <controller>, cd /usr/usrapp, mkdir " << application << ", cd "
-    << application << ", put each file of " << folder.string() << "), with the SRS transfer\n"
-    << "     manager, or from a USB stick at the pendant.\n"
+    << "  1. Copy the folder " << folder.string() << " into the controller's /usr/usrapp/:\n"
+    << "     by FTP in binary mode (cd /usr/usrapp, mkdir " << application << ", cd " << application
+    << ", put each of its " << files.size() << " files),\n"
+    << "     with the SRS transfer manager, or from a USB stick at the pendant.\n"
     << "  2. At the pendant: Application manager > VAL3 applications > +Disk > " << application
     << " (load).\n"
-    << "  3. Check the I/O links in " << application
-    << ".dtx (gripper, step counter, peer inputs)\n"
-    << "     against the cell's wiring, the tool tGripper, and mNom (" << speed_percent
-    << " %); run at a low monitor speed first.\n";
+    << "  3. Check in " << application << ".dtx the I/O links (gripper, step counter, peer\n"
+    << "     inputs) against the cell's wiring, the tool tGripper and mNom (" << speed_percent
+    << " %);\n     run at a low monitor speed first.\n";
   if (!other_arms.empty()) {
-    s << "  4. The program waits for ";
+    s << "  4. The plan also drives ";
     for (std::size_t i = 0; i < other_arms.size(); ++i) s << (i ? ", " : "") << other_arms[i];
-    s << ": deploy and start their applications too (bodyspace deploy --arm <arm>).\n";
+    s << ", synchronised through the step counters:\n     deploy and start "
+      << (other_arms.size() == 1 ? "its application" : "their applications")
+      << " too (bodyspace deploy --arm <arm>).\n";
   }
   return s.str();
 }

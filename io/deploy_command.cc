@@ -7,6 +7,7 @@ int main(int argc, char** argv) {
   using namespace bodyspace;
   io::DeployOptions o;
   double speed_percent = 0.0;
+  CLI::Option* speed = nullptr;  // outlives the setup: the run function reads it
   return io::StageMain(
       argc, argv, "deploy",
       "lay out one arm's VAL3 application from a plan as a controller's usr/usrapp/ holds it",
@@ -17,9 +18,8 @@ int main(int argc, char** argv) {
         app.add_option("--arm", o.arm, "arm whose application to lay out")->required();
         app.add_option("--to", o.to_dir, "directory standing for usr/usrapp/ (gets <App>/)")
             ->required();
-        CLI::Option* speed =
-            app.add_option("--speed-percent", speed_percent,
-                           "mdesc speed in % (default: the plan's speed override)");
+        speed = app.add_option("--speed-percent", speed_percent,
+                               "mdesc speed in % (default: the plan's speed override)");
         app.add_flag("--overwrite", o.overwrite, "replace an existing application folder");
         return [&]() {
           if (speed->count() > 0) o.speed_percent = speed_percent;
