@@ -190,20 +190,16 @@ BabbleSummary RunBabbleStage(const BabbleStageOptions& options) {
     if (log.size() == 0) {
       throw Error(summary.BriefReport() + "; nothing recorded, no artifact written");
     }
-    // The host times let a tracker log be joined later too (JoinTracker).
-    io::WriteFileAtomic(writer.PathFor("host_time.csv"), [&](std::ostream& out) {
-      out.precision(17);
-      out << "host_time_s\n";
-      for (double t : record.host_time) out << t << "\n";
-    });
     if (!options.tracker_csv.empty()) {
       // A bad tracker file must not cost the run: keep the kinematic TCP and say so.
       try {
         const io::TrackerLog tracker = io::ReadTrackerLog(options.tracker_csv);
         io::BabbleLog joined_log = log;
-        const TrackerJoinSummary joined = JoinTracker(
-            tracker, options.tracker_csv, record.host_time, options.tracker_max_gap, &joined_log);
+        std::vector<double> joined_time = record.host_time;
+        const TrackerJoinSummary joined = JoinTracker(tracker, options.tracker_csv, &joined_time,
+                                                      options.tracker_max_gap, &joined_log);
         log = std::move(joined_log);
+        record.host_time = std::move(joined_time);
         summary.samples = log.size();
         summary.tcp_min = log.tcp.colwise().minCoeff().transpose();
         summary.tcp_max = log.tcp.colwise().maxCoeff().transpose();
@@ -214,6 +210,8 @@ BabbleSummary RunBabbleStage(const BabbleStageOptions& options) {
         writer.manifest().metrics["tracker_error"] = tracker_error;
       }
     }
+    // Row by row with babble.csv, so a tracker can be joined later too.
+    io::WriteHostTimes(writer.PathFor("host_time.csv").string(), record.host_time);
   } else {
     summary = RunBabble(cell, options.babble, &log);
     if (!summary.IsSuccess()) throw Error(summary.BriefReport());

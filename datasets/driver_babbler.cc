@@ -197,6 +197,7 @@ BabbleSummary RunDriverBabble(const hw::Cell& cell, const BabbleOptions& babble,
 
   io::Progress progress("babble " + arm.name() + " via " + driver->Describe(), b.samples);
   Joints current = state.q;
+  int blocked_paths = 0;  // consecutive goals whose path was unsafe
   while (summary.samples < b.samples) {
     Joints goal;
     bool found = false;
@@ -222,8 +223,15 @@ BabbleSummary RunDriverBabble(const hw::Cell& cell, const BabbleOptions& babble,
     }
     if (!path_ok) {
       ++summary.paths_rejected;
+      // From some starts no straight path is safe (an arm wedged beside a keep-out box).
+      if (++blocked_paths >= b.max_goal_draws) {
+        return finish(BabbleStatus::kVolumeUnreachable,
+                      "no safe straight joint path from " + Format(current) + " in " +
+                          std::to_string(blocked_paths) + " goals; jog the arm elsewhere");
+      }
       continue;
     }
+    blocked_paths = 0;
     hw::TrajectoryPoint point;
     point.q = goal;
     point.velocity = summary.speed_override;

@@ -9,8 +9,9 @@
 namespace bodyspace::datasets {
 
 TrackerJoinSummary JoinTracker(const io::TrackerLog& tracker, const std::string& source,
-                               const std::vector<double>& host_time, double max_gap,
+                               std::vector<double>* host_time_rows, double max_gap,
                                io::BabbleLog* log) {
+  const std::vector<double>& host_time = *host_time_rows;
   assert(static_cast<int>(host_time.size()) == log->size());
   TrackerJoinSummary summary;
   std::vector<int> keep;
@@ -42,14 +43,17 @@ TrackerJoinSummary JoinTracker(const io::TrackerLog& tracker, const std::string&
   }
   io::BabbleLog out;
   out.Resize(summary.joined);
+  std::vector<double> kept_time;
   for (int j = 0; j < summary.joined; ++j) {
     const int i = keep[static_cast<std::size_t>(j)];
     out.t[j] = log->t[i];
     out.q.row(j) = log->q.row(i);
     out.tcp.row(j) = tcp[static_cast<std::size_t>(j)].transpose();
     out.flange.row(j) = log->flange.row(i);
+    kept_time.push_back(host_time[static_cast<std::size_t>(i)]);
   }
   *log = std::move(out);
+  *host_time_rows = std::move(kept_time);
   return summary;
 }
 

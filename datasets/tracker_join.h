@@ -14,13 +14,12 @@ struct TrackerJoinSummary {
 };
 
 // Replaces the TCP of each log sample by the tracker's position at the sample's host time
-// (`host_time[i]`, s since the UNIX epoch), interpolated linearly between the two tracker
-// samples around it when they are at most `max_gap` s apart; samples without such a pair are
-// dropped (the recorded kinematic TCP would silently mix two sources). The flange keeps the
-// kinematic value. Throws Error naming `source` when no sample is covered (unsynchronised
-// clocks, the wrong file).
+// (`(*host_time)[i]`, s since the UNIX epoch; kept in step with the log's rows), interpolated
+// linearly between the two tracker samples around it when they are at most `max_gap` s apart;
+// samples without such a pair are dropped (the recorded kinematic TCP would silently mix two
+// sources). The flange keeps the kinematic value. Throws Error naming `source` when no sample is
+// covered (unsynchronised clocks, the wrong file).
 TrackerJoinSummary JoinTracker(const io::TrackerLog& tracker, const std::string& source,
-                               const std::vector<double>& host_time, double max_gap,
-                               io::BabbleLog* log);
+                               std::vector<double>* host_time, double max_gap, io::BabbleLog* log);
 
 }  // namespace bodyspace::datasets

@@ -10,6 +10,11 @@ namespace bodyspace::hw {
 
 namespace sm = simple_message;
 
+namespace {
+// s; below 2^14 s, float32 steps are at most 2^-10 s (about 1 ms).
+constexpr double kMaxPreciseControllerTime = 16384.0;
+}  // namespace
+
 namespace simple_message {
 
 IoResult SendMessage(TcpStream& stream, const Message& message, double timeout) {
@@ -98,6 +103,7 @@ DriverResult SimpleMessageDriver::Connect() {
     return {DriverStatus::kNotConnected, Describe() + ": state port: " + r.message};
   }
   next_sequence_ = 0;
+  clock_chosen_ = false;
   return DriverResult::Ok();
 }
 
@@ -138,7 +144,16 @@ DriverResult SimpleMessageDriver::ReadJointState(JointState* state) {
         state->has_velocity = (f.valid_fields & sm::JointFeedback::kVelocity) != 0;
         for (int i = 0; i < 6; ++i)
           state->velocity[i] = state->has_velocity ? f.velocities[i] : 0.0;
-        state->time = (f.valid_fields & sm::JointFeedback::kTime) ? f.time : host_time;
+        const bool has_time = (f.valid_fields & sm::JointFeedback::kTime) != 0;
+        if (!clock_chosen_) {
+          clock_chosen_ = true;
+          controller_clock_ = has_time && std::abs(f.time) < kMaxPreciseControllerTime;
+        }
+        if (controller_clock_ && !has_time) {
+          return {DriverStatus::kProtocolError,
+                  source + ": JOINT_FEEDBACK without time after feedback with time"};
+        }
+        state->time = controller_clock_ ? f.time : host_time;
       } else if (m.type == static_cast<std::int32_t>(sm::MsgType::kJointPosition)) {
         const sm::JointPosition p = sm::DecodeJointPosition(m, source);
         for (int i = 0; i < 6; ++i) state->q[i] = p.joints[i];

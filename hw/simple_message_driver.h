@@ -25,6 +25,11 @@ struct SimpleMessageDriverOptions {
 // (or JOINT_POSITION) and STATUS topics. Joint values are rad on the wire, as the protocol
 // prescribes (the VAL3 side converts). Every wait has a deadline: a silent controller yields
 // kTimeout, a closed connection kConnectionLost, never a hang.
+//
+// Times: JointState::time is the controller's JOINT_FEEDBACK time when it is precise enough,
+// else the host's clock. The time is a float32 on the wire, whose resolution is worse than
+// 1 ms from 16384 s (4.5 h) on; a controller clock beyond that at the first feedback (e.g.
+// seconds since boot on a controller up for days) is ignored for the whole connection.
 class SimpleMessageDriver : public ArmDriver {
  public:
   explicit SimpleMessageDriver(SimpleMessageDriverOptions options);
@@ -49,6 +54,9 @@ class SimpleMessageDriver : public ArmDriver {
   TcpStream motion_;
   TcpStream state_;
   std::int32_t next_sequence_ = 0;
+  // Chosen at the first JOINT_FEEDBACK and kept, so a run's times share one clock.
+  bool clock_chosen_ = false;
+  bool controller_clock_ = false;
   std::optional<simple_message::RobotStatus> status_;
 };
 

@@ -90,4 +90,12 @@ TrackerLog ReadTrackerLog(const std::string& path) {
   return ReadTrackerLog(in, path);
 }
 
+void WriteHostTimes(const std::string& path, const std::vector<double>& host_time) {
+  WriteFileAtomic(path, [&](std::ostream& out) {
+    out.precision(17);
+    out << "host_time_s\n";
+    for (double t : host_time) out << t << "\n";
+  });
+}
+
 }  // namespace bodyspace::io

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <istream>
 #include <string>
+#include <vector>
 
 namespace bodyspace::io {
 
@@ -22,5 +23,10 @@ struct TrackerLog {
 // increasing time and positions within 10 m of the origin. Errors name `source` and the line.
 TrackerLog ReadTrackerLog(const std::string& path);
 TrackerLog ReadTrackerLog(std::istream& in, const std::string& source);
+
+// host_time.csv of a real-arm babble artifact: the header "host_time_s", then the host's receive
+// time of each babble.csv row (s since the UNIX epoch, 17 digits), so a tracker can be joined
+// after the fact. Written atomically.
+void WriteHostTimes(const std::string& path, const std::vector<double>& host_time);
 
 }  // namespace bodyspace::io

@@ -3,7 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -88,6 +90,10 @@ TEST(DriverBabbler, FullBabbleThroughTheFakeControllerWritesAValidLog) {
       EXPECT_GE(log.t[i] - log.t[i - 1], 0.1 - 0.02 - 1e-4);
     }
   }
+  std::ifstream times(dir / "b/host_time.csv");
+  int lines = 0;
+  for (std::string line; std::getline(times, line);) ++lines;
+  EXPECT_EQ(lines, 1 + log.size());
   std::cout << "babble of " << log.size() << " samples, " << s.points_sent
             << " points through the fake controller in " << wall << " s\n";
 }
@@ -259,6 +265,54 @@ TEST(DriverBabbler, GoalsAndPathsStayOutOfKeepOutBoxes) {
                            hw::Joints(log.q.row(0).transpose()) + hw::Joints::Constant(0.0))
                   .empty(),
               true);
+}
+
+// The command line: exit status and what it prints, stdout and stderr.
+struct CommandRun {
+  int status = -1;
+  std::string output;
+};
+CommandRun RunBabbleCommand(const std::string& args) {
+  CommandRun r;
+  const std::string cmd =
+      std::string(BODYSPACE_TEST_BIN_DIR) + "/bodyspace-babble " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 512> buffer;
+  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) r.output += buffer.data();
+  const int status = pclose(pipe);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(DriverBabbler, CommandExitsNonZeroAndKeepsThePartialLog) {
+  if (!std::filesystem::exists(std::filesystem::path(BODYSPACE_TEST_BIN_DIR) /
+                               "bodyspace-babble")) {
+    GTEST_SKIP() << "bodyspace-babble is not built";
+  }
+  testing::TestDir dir;
+  auto args = [&](const FakeController& c, const std::string& out, int samples) {
+    return "--driver simple-message --host 127.0.0.1 --port " + std::to_string(c.motion_port()) +
+           " --state-port " + std::to_string(c.state_port()) + " --arm tx90l --samples " +
+           std::to_string(samples) + " --reply-timeout 0.5 --state-timeout 0.5 --out " + out;
+  };
+  {
+    FakeController ok(ControllerAtHome());
+    const CommandRun r = RunBabbleCommand(args(ok, dir / "ok", 30));
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("babble tx90l: 30 samples"));
+  }
+  {
+    FakeControllerOptions o = ControllerAtHome();
+    o.drop_at_point = 3;
+    FakeController drop(o);
+    const CommandRun r = RunBabbleCommand(args(drop, dir / "drop", 100000));
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("bodyspace babble: error: babble tx90l: driver failed "
+                                    "(connection lost)"));
+    EXPECT_THAT(r.output, HasSubstr("complete = false"));
+    io::ReadAndVerifyArtifact(dir / "drop", "babble");
+  }
 }
 
 TEST(DriverBabbler, OptionsAreChecked) {

@@ -28,8 +28,8 @@ TEST(TrackerJoin, InterpolatesByHostTimeAndDropsUncoveredSamples) {
   tracker.p.resize(3, 3);
   tracker.p << 0, 0, 0, 0.2, 0.4, 0.6, 1, 1, 1;
   io::BabbleLog log = Log(3);
-  const std::vector<double> host = {1000.01, 1000.2, 999.0};
-  const TrackerJoinSummary s = JoinTracker(tracker, "t.csv", host, 0.05, &log);
+  std::vector<double> host = {1000.01, 1000.2, 999.0};
+  const TrackerJoinSummary s = JoinTracker(tracker, "t.csv", &host, 0.05, &log);
   EXPECT_EQ(s.joined, 1);
   EXPECT_EQ(s.dropped, 2);
   ASSERT_EQ(log.size(), 1);
@@ -37,6 +37,7 @@ TEST(TrackerJoin, InterpolatesByHostTimeAndDropsUncoveredSamples) {
   EXPECT_NEAR(log.tcp(0, 2), 0.3, 1e-9);
   EXPECT_EQ(log.flange(0, 0), 0.5);
   EXPECT_EQ(log.t[0], 0.0);
+  EXPECT_EQ(host, std::vector<double>{1000.01});
 }
 
 TEST(TrackerJoin, NoOverlapIsAClearError) {
@@ -45,11 +46,9 @@ TEST(TrackerJoin, NoOverlapIsAClearError) {
   tracker.t << 5.0, 6.0;
   tracker.p.setZero(2, 3);
   io::BabbleLog log = Log(2);
-  EXPECT_THAT(
-      [&] {
-        JoinTracker(tracker, "t.csv", {1000.0, 1000.1}, 0.05, &log);
-      },
-      ::testing::ThrowsMessage<Error>(HasSubstr("t.csv: the tracker covers none")));
+  std::vector<double> host = {1000.0, 1000.1};
+  EXPECT_THAT([&] { JoinTracker(tracker, "t.csv", &host, 0.05, &log); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("t.csv: the tracker covers none")));
 }
 
 }  // namespace

@@ -25,6 +25,8 @@ struct FakeControllerOptions {
   double state_period = 0.02;                           // controller s between joint states
   double time_scale = 20.0;                             // controller s per wall-clock s
   bool send_joint_position = false;  // JOINT_POSITION (no time) instead of JOINT_FEEDBACK
+  double clock_start = 0.0;          // controller s at the first state (e.g. uptime)
+  bool corrupt_state = false;        // stream a frame a simple_message reader must refuse
   // Faults, by the 1-based number of the trajectory point at which they strike (0: never).
   int drop_at_point = 0;    // close both connections instead of answering
   int refuse_at_point = 0;  // answer FAILURE
@@ -77,7 +79,7 @@ class FakeController {
       if (!state.is_open() && state_listener_.Accept(0.005, &state).ok()) ++connections_;
     }
     const double period_wall = options_.state_period / options_.time_scale;
-    double time = 0.0;
+    double time = options_.clock_start;
     bool silent = false;
     int seq = 0;
     auto last = std::chrono::steady_clock::now();
@@ -98,7 +100,14 @@ class FakeController {
         ++messages_;
         if (m.type == static_cast<std::int32_t>(sm::MsgType::kJointTrajPt) &&
             m.comm == sm::CommType::kRequest) {
-          sm::JointTrajPt p = sm::DecodeJointTrajPt(m, "fake controller");
+          sm::JointTrajPt p;
+          try {
+            p = sm::DecodeJointTrajPt(m, "fake controller");
+          } catch (const std::exception&) {
+            motion.Close();
+            state.Close();
+            continue;
+          }
           sm::ReplyCode code = sm::ReplyCode::kSuccess;
           if (p.sequence == sm::kStopTrajectory) {
             motion_.Clear();
@@ -139,7 +148,11 @@ class FakeController {
       last = now;
       time += options_.state_period;
       motion_.Advance(options_.state_period);
-      if (options_.send_joint_position) {
+      if (options_.corrupt_state) {
+        // A big-endian length prefix: what a peer with the wrong byte order would send.
+        const std::uint8_t bad[8] = {0, 0, 0, 64, 0, 0, 0, 15};
+        state.SendAll(bad, sizeof bad, 0.5);
+      } else if (options_.send_joint_position) {
         sm::JointPosition jp;
         jp.sequence = seq++;
         for (int i = 0; i < 6; ++i) jp.joints[i] = static_cast<float>(motion_.q()[i]);

@@ -61,6 +61,35 @@ TEST(SimpleMessageDriverTest, JointPositionStatesWork) {
   EXPECT_FALSE(s.has_velocity);
 }
 
+TEST(SimpleMessageDriverTest, ImpreciseControllerClockFallsBackToTheHostClock) {
+  FakeControllerOptions o;
+  o.clock_start = 1e6;  // 11.6 days of uptime: float32 steps of 62.5 ms
+  FakeController controller(o);
+  SimpleMessageDriver driver(controller.DriverOptions());
+  ASSERT_TRUE(driver.Connect().ok());
+  JointState s;
+  ASSERT_TRUE(driver.ReadJointState(&s).ok());
+  EXPECT_DOUBLE_EQ(s.time, s.host_time);
+
+  FakeController precise(FakeControllerOptions{});
+  SimpleMessageDriver driver2(precise.DriverOptions());
+  ASSERT_TRUE(driver2.Connect().ok());
+  ASSERT_TRUE(driver2.ReadJointState(&s).ok());
+  EXPECT_LT(s.time, 100.0);  // the controller's clock
+}
+
+TEST(SimpleMessageDriverTest, MalformedStateStreamIsAProtocolError) {
+  FakeControllerOptions o;
+  o.corrupt_state = true;
+  FakeController controller(o);
+  SimpleMessageDriver driver(controller.DriverOptions());
+  ASSERT_TRUE(driver.Connect().ok());
+  JointState s;
+  const DriverResult r = driver.ReadJointState(&s);
+  EXPECT_EQ(r.status, DriverStatus::kProtocolError);
+  EXPECT_NE(r.message.find("frame length 1073741824"), std::string::npos) << r.message;
+}
+
 TEST(SimpleMessageDriverTest, RefusedPoint) {
   FakeControllerOptions o;
   o.refuse_at_point = 2;
