@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
         app.add_option("--state-timeout", o.simple_message.state_timeout,
                        "s without a joint state before the controller counts as lost")
             ->capture_default_str();
+        app.add_flag("--feedback-time", o.simple_message.feedback_time,
+                     "time the samples by JOINT_FEEDBACK's float time field instead of on receipt");
         app.add_option("--max-speed-override", o.real.max_speed_override,
                        "cap on --speed-override for a real arm")
             ->capture_default_str();

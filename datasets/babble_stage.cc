@@ -126,6 +126,7 @@ nlohmann::json DriverOptionsToJson(const BabbleStageOptions& o) {
     j["connect_timeout_s"] = o.simple_message.connect_timeout;
     j["reply_timeout_s"] = o.simple_message.reply_timeout;
     j["state_timeout_s"] = o.simple_message.state_timeout;
+    j["feedback_time"] = o.simple_message.feedback_time;
   }
   if (!o.tracker_csv.empty()) {
     j["tracker"] = o.tracker_csv;

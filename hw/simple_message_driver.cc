@@ -145,9 +145,16 @@ DriverResult SimpleMessageDriver::ReadJointState(JointState* state) {
         for (int i = 0; i < 6; ++i)
           state->velocity[i] = state->has_velocity ? f.velocities[i] : 0.0;
         const bool has_time = (f.valid_fields & sm::JointFeedback::kTime) != 0;
+        if (options_.feedback_time && has_time && std::fpclassify(f.time) == FP_SUBNORMAL) {
+          return {DriverStatus::kProtocolError,
+                  source +
+                      ": JOINT_FEEDBACK time is not a float (an int32 clock?); run without "
+                      "feedback_time (--feedback-time) to stamp states on receipt"};
+        }
         if (!clock_chosen_) {
           clock_chosen_ = true;
-          controller_clock_ = has_time && std::abs(f.time) < kMaxPreciseControllerTime;
+          controller_clock_ =
+              options_.feedback_time && has_time && std::abs(f.time) < kMaxPreciseControllerTime;
         }
         if (controller_clock_ && !has_time) {
           return {DriverStatus::kProtocolError,

@@ -16,6 +16,11 @@ struct SimpleMessageDriverOptions {
   double connect_timeout = 5.0;  // s per connection
   double reply_timeout = 2.0;    // s for the answer to one trajectory point
   double state_timeout = 1.0;    // s without a state message before the controller is lost
+  // Trust JOINT_FEEDBACK's time field (float32 s) as the clock of the joint states. Off by
+  // default: the staubli_val3_driver (ros_server, 2021 version) fills it with VAL3 clock()
+  // encoded as an int32, not the float the layout prescribes, so states are stamped on
+  // receipt by the host instead (a few ms of network jitter).
+  bool feedback_time = false;
   bool IsValid(std::string* error) const;
 };
 
@@ -26,10 +31,11 @@ struct SimpleMessageDriverOptions {
 // prescribes (the VAL3 side converts). Every wait has a deadline: a silent controller yields
 // kTimeout, a closed connection kConnectionLost, never a hang.
 //
-// Times: JointState::time is the controller's JOINT_FEEDBACK time when it is precise enough,
-// else the host's clock. The time is a float32 on the wire, whose resolution is worse than
-// 1 ms from 16384 s (4.5 h) on; a controller clock beyond that at the first feedback (e.g.
-// seconds since boot on a controller up for days) is ignored for the whole connection.
+// Times: JointState::time is the host's receive time, or with feedback_time the controller's
+// JOINT_FEEDBACK time when it is precise enough: a float32, whose resolution is worse than
+// 1 ms from 16384 s (4.5 h) on, so a controller clock beyond that at the first feedback (e.g.
+// seconds since boot on a controller up for days) is ignored for the whole connection, and a
+// time that decodes to a subnormal float (an int32 bit pattern) is a protocol error.
 class SimpleMessageDriver : public ArmDriver {
  public:
   explicit SimpleMessageDriver(SimpleMessageDriverOptions options);

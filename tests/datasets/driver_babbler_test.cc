@@ -294,7 +294,8 @@ TEST(DriverBabbler, CommandExitsNonZeroAndKeepsThePartialLog) {
   auto args = [&](const FakeController& c, const std::string& out, int samples) {
     return "--driver simple-message --host 127.0.0.1 --port " + std::to_string(c.motion_port()) +
            " --state-port " + std::to_string(c.state_port()) + " --arm tx90l --samples " +
-           std::to_string(samples) + " --reply-timeout 0.5 --state-timeout 0.5 --out " + out;
+           std::to_string(samples) +
+           " --reply-timeout 0.5 --state-timeout 0.5 --feedback-time --out " + out;
   };
   {
     FakeController ok(ControllerAtHome());

@@ -7,6 +7,7 @@
 // a point, or fall silent after a given number of points. Controller time runs `time_scale`
 // times faster than the wall clock so a babble of seconds of motion takes milliseconds.
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <mutex>
 #include <thread>
@@ -27,6 +28,7 @@ struct FakeControllerOptions {
   bool send_joint_position = false;  // JOINT_POSITION (no time) instead of JOINT_FEEDBACK
   double clock_start = 0.0;          // controller s at the first state (e.g. uptime)
   bool corrupt_state = false;        // stream a frame a simple_message reader must refuse
+  bool int32_time = false;           // JOINT_FEEDBACK time as an int32 of seconds (ros_server 2021)
   // Faults, by the 1-based number of the trajectory point at which they strike (0: never).
   int drop_at_point = 0;    // close both connections instead of answering
   int refuse_at_point = 0;  // answer FAILURE
@@ -59,6 +61,8 @@ class FakeController {
     o.connect_timeout = 2.0;
     o.reply_timeout = 0.5;
     o.state_timeout = 0.5;
+    // The fake's clock runs time_scale times faster than the host's: record on it.
+    o.feedback_time = true;
     return o;
   }
   int connections() const { return connections_; }
@@ -162,6 +166,9 @@ class FakeController {
         f.valid_fields =
             sm::JointFeedback::kTime | sm::JointFeedback::kPosition | sm::JointFeedback::kVelocity;
         f.time = static_cast<float>(time);
+        if (options_.int32_time) {
+          f.time = std::bit_cast<float>(static_cast<std::int32_t>(time));
+        }
         for (int i = 0; i < 6; ++i) {
           f.positions[i] = static_cast<float>(motion_.q()[i]);
           f.velocities[i] = static_cast<float>(motion_.velocity()[i]);

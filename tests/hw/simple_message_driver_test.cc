@@ -90,6 +90,27 @@ TEST(SimpleMessageDriverTest, MalformedStateStreamIsAProtocolError) {
   EXPECT_NE(r.message.find("frame length 1073741824"), std::string::npos) << r.message;
 }
 
+TEST(SimpleMessageDriverTest, HostClockByDefaultAndInt32TimesAreRefused) {
+  FakeControllerOptions o;
+  o.clock_start = 100.0;
+  o.int32_time = true;
+  FakeController controller(o);
+  SimpleMessageDriverOptions d = controller.DriverOptions();
+  d.feedback_time = false;
+  SimpleMessageDriver driver(d);
+  ASSERT_TRUE(driver.Connect().ok());
+  JointState s;
+  ASSERT_TRUE(driver.ReadJointState(&s).ok());
+  EXPECT_DOUBLE_EQ(s.time, s.host_time);
+
+  FakeController controller2(o);
+  SimpleMessageDriver trusting(controller2.DriverOptions());
+  ASSERT_TRUE(trusting.Connect().ok());
+  const DriverResult r = trusting.ReadJointState(&s);
+  EXPECT_EQ(r.status, DriverStatus::kProtocolError);
+  EXPECT_NE(r.message.find("int32"), std::string::npos) << r.message;
+}
+
 TEST(SimpleMessageDriverTest, RefusedPoint) {
   FakeControllerOptions o;
   o.refuse_at_point = 2;
