@@ -70,6 +70,7 @@ std::string BabbleSummary::BriefReport() const {
   }
   s << "babble " << arm << ": " << samples << " samples from " << moves << " moves ("
     << simulated_time << " s of motion) in " << wall_time << " s";
+  if (!driver.empty() && !message.empty()) s << "; " << message;
   return s.str();
 }
 

@@ -268,10 +268,11 @@ BabbleSummary RunDriverBabble(const hw::Cell& cell, const BabbleOptions& babble,
   if (b.show_progress) progress.Finish();
   summary.simulated_time = state.time - t0;
   driver->Stop();
-  return finish(BabbleStatus::kSuccess,
-                summary.speed_override < b.speed_override
-                    ? "speed override capped at " + std::to_string(options.max_speed_override)
-                    : "");
+  std::ostringstream capped;
+  if (summary.speed_override < b.speed_override) {
+    capped << "speed override capped at " << options.max_speed_override;
+  }
+  return finish(BabbleStatus::kSuccess, capped.str());
 }
 
 }  // namespace bodyspace::datasets
