@@ -69,6 +69,25 @@ add_library(bodyspace_cholmod INTERFACE)
 target_include_directories(bodyspace_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(bodyspace_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 
+# OpenBLAS (Debian libopenblas-openmp-dev) for learn/'s dense kernels (learn/blas.h): the
+# Levenberg-Marquardt's syrk, products and Cholesky. Its kernels are chosen at run time (AVX2,
+# AVX-512), which our SSE-only Eigen (above) cannot do; only learn/blas.cc sees its header, and it
+# is called explicitly, never through EIGEN_USE_BLAS (learn/blas.h says why). Without it learn/
+# falls back to Eigen's kernels.
+option(BODYSPACE_OPENBLAS "Use OpenBLAS for learn/'s dense kernels when it is installed" ON)
+add_library(bodyspace_blas INTERFACE)
+if(BODYSPACE_OPENBLAS)
+  find_package(OpenBLAS CONFIG QUIET)
+endif()
+if(OpenBLAS_FOUND)
+  message(STATUS "OpenBLAS ${OpenBLAS_VERSION}: ${OpenBLAS_LIBRARIES}")
+  target_include_directories(bodyspace_blas SYSTEM INTERFACE ${OpenBLAS_INCLUDE_DIRS})
+  target_link_libraries(bodyspace_blas INTERFACE ${OpenBLAS_LIBRARIES})
+  target_compile_definitions(bodyspace_blas INTERFACE BODYSPACE_HAVE_OPENBLAS=1)
+else()
+  message(STATUS "OpenBLAS not used: learn/ runs Eigen's kernels (SSE only in this build)")
+endif()
+
 # PCL exports plain variables; wrap them in one target so folders link it like the others.
 add_library(bodyspace_pcl INTERFACE)
 target_include_directories(bodyspace_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})

@@ -1,12 +1,12 @@
 #include "learn/lm_solver.h"
 
-#include <Eigen/Cholesky>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <limits>
 #include <sstream>
 
+#include "learn/blas.h"
 #include "learn/lm_threads.h"
 
 namespace bodyspace::learn {
@@ -126,7 +126,6 @@ LmSummary RunLm(const LmOptions& options, LmProblem* problem, LmProblem* validat
   std::unique_ptr<LmDamping> damping = LmDamping::Create(options.damping);
   Eigen::MatrixXd jtj(n, n), a(n, n);
   Eigen::VectorXd jte(n), diagonal(n), step(n), trial(n);
-  Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt(n);
 
   Clock::time_point t = Clock::now();
   double squared_error = problem->SquaredError(*x);
@@ -161,9 +160,16 @@ LmSummary RunLm(const LmOptions& options, LmProblem* problem, LmProblem* validat
       break;
     }
     const Clock::time_point epoch_start = Clock::now();
+    LmEpochRecord record;
+    // Adds the time since t to the run's and the epoch's account.
+    auto charge = [&t](double* run_total, double* epoch_total) {
+      const double s = Seconds(t);
+      *run_total += s;
+      *epoch_total += s;
+    };
     t = Clock::now();
     squared_error = problem->Linearize(*x, &jtj, &jte);
-    summary.linearize_s += Seconds(t);
+    charge(&summary.linearize_s, &record.linearize_s);
     if (lambda > 0) {
       jtj.diagonal().array() += lambda;
       jte += lambda * *x;
@@ -191,22 +197,25 @@ LmSummary RunLm(const LmOptions& options, LmProblem* problem, LmProblem* validat
       t = Clock::now();
       a.triangularView<Eigen::Lower>() = jtj;
       a.diagonal() += mu * diagonal;
-      llt.compute(a);
+      // Cholesky of the lower triangle in place (learn/blas.h: LAPACK's dpotrf from OpenBLAS
+      // where available, Eigen's blocked LLT otherwise), then two triangular solves.
+      const bool factorized = CholeskyLowerInPlace(n, a.data(), n);
       double rho = -std::numeric_limits<double>::infinity();
       double trial_error = 0;
-      if (llt.info() == Eigen::Success) {
-        step = llt.solve(-jte);
-        summary.factorize_s += Seconds(t);
+      if (factorized) {
+        step = -jte;
+        CholeskySolveInPlace(n, a.data(), n, step.data());
+        charge(&summary.factorize_s, &record.factorize_s);
         trial = *x + step;
         t = Clock::now();
         trial_error = problem->SquaredError(trial);
-        summary.evaluate_s += Seconds(t);
+        charge(&summary.evaluate_s, &record.evaluate_s);
         // Predicted decrease of the quadratic model: h^T (mu D h - g) (Madsen et al. 2004).
         const double predicted = step.dot(mu * diagonal.cwiseProduct(step) - jte);
         const double actual = current - objective(trial, trial_error);
         if (std::isfinite(trial_error) && predicted > 0) rho = actual / predicted;
       } else {
-        summary.factorize_s += Seconds(t);
+        charge(&summary.factorize_s, &record.factorize_s);
       }
       accepted = damping->Update(rho);
       if (accepted) {
@@ -223,7 +232,6 @@ LmSummary RunLm(const LmOptions& options, LmProblem* problem, LmProblem* validat
     x->swap(trial);
     squared_error = accepted_error;
     ++summary.epochs;
-    LmEpochRecord record;
     record.epoch = summary.epochs;
     record.mu = mu;
     record.trials = trials;
@@ -232,7 +240,7 @@ LmSummary RunLm(const LmOptions& options, LmProblem* problem, LmProblem* validat
     if (validation) {
       t = Clock::now();
       record.validation_mse = validation->SquaredError(*x) / val_m;
-      summary.evaluate_s += Seconds(t);
+      charge(&summary.evaluate_s, &record.evaluate_s);
       improved = record.validation_mse < summary.best_validation_mse;
     }
     if (improved) {

@@ -50,6 +50,9 @@ struct LmEpochRecord {
   double mu = 0;               // damping of the accepted step
   int trials = 0;              // damping trials this epoch (1 = first try accepted)
   double elapsed_s = 0;        // since the start of the run
+  double linearize_s = 0;      // this epoch's share of LmSummary's timings
+  double factorize_s = 0;
+  double evaluate_s = 0;
 };
 
 struct LmSummary {
@@ -80,7 +83,7 @@ struct LmSummary {
 using LmCallback = std::function<bool(const LmEpochRecord&)>;
 
 // Levenberg-Marquardt (Levenberg 1944, Marquardt 1963) on `problem` from *x. J^T J and J^T e are
-// formed once per epoch; a rejected damping trial only re-factorises J^T J + mu D (LLT) and
+// formed once per epoch; a rejected damping trial only re-factorises J^T J + mu D (Cholesky) and
 // re-evaluates the error. With `validation` (may be null) the best-on-validation parameters are
 // kept and returned (early stopping). *x holds the result.
 LmSummary RunLm(const LmOptions& options, LmProblem* problem, LmProblem* validation,

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cassert>
 
+#include "learn/blas.h"
+
 namespace bodyspace::learn {
 
 bool MlpLeastSquaresOptions::IsValid(std::string* error) const {
@@ -164,9 +166,12 @@ double MlpLeastSquares::AccumulateRange(int begin, int end, Workspace* ws, Eigen
       }
     }
 
+    // The rank update and the products below go through learn/blas.h (OpenBLAS's AVX2 /
+    // AVX-512 kernels where available, on this thread only).
+    const int ld = static_cast<int>(jtj->rows());
     if (n_rows > 0) {
-      jtj->topLeftCorner(n_rows, n_rows).selfadjointView<Eigen::Lower>().rankUpdate(ws->g);
-      jte->head(n_rows).noalias() += ws->g * ws->e;
+      SyrkLowerAdd(n_rows, kb, ws->g.data(), n_rows, jtj->data(), ld);
+      GemvAdd(n_rows, kb, ws->g.data(), n_rows, ws->e.data(), jte->data());
     }
     if (split) {
       // Output layer: I_K (x) Abar Abar^T on the diagonal, Abar G_k^T against the hidden block.
@@ -180,12 +185,14 @@ double MlpLeastSquares::AccumulateRange(int begin, int end, Workspace* ws, Eigen
       const int off = mlp_.ParameterOffset(layers - 1);
       for (int k = 0; k < k_outputs; ++k) {
         const int row = off + k * (h + 1);
-        jtj->block(row, row, h + 1, h + 1).selfadjointView<Eigen::Lower>().rankUpdate(ws->abar);
+        double* diagonal_block = jtj->data() + row + static_cast<Eigen::Index>(row) * ld;
+        SyrkLowerAdd(h + 1, b, ws->abar.data(), h + 1, diagonal_block, ld);
         if (n_rows > 0) {
-          jtj->block(row, 0, h + 1, n_rows).noalias() +=
-              ws->abar * ws->g.middleCols(k * b, b).transpose();
+          GemmAddABt(h + 1, n_rows, b, ws->abar.data(), h + 1,
+                     ws->g.data() + static_cast<Eigen::Index>(k) * b * n_rows, n_rows,
+                     jtj->data() + row, ld);
         }
-        jte->segment(row, h + 1).noalias() += ws->abar * ws->e.segment(k * b, b);
+        GemvAdd(h + 1, b, ws->abar.data(), h + 1, ws->e.data() + k * b, jte->data() + row);
       }
     }
   }

@@ -31,9 +31,9 @@ struct MlpLeastSquaresOptions {
 // Linearize() never stores the Jacobian. The samples are split into one contiguous range per
 // thread (a fixed partition); each thread walks its range in blocks, computes the block's
 // Jacobian rows analytically (one back-propagation per output), and adds them to its own J^T J
-// with a symmetric rank update (Eigen's selfadjointView<Lower>().rankUpdate, a syrk). The
-// threads' matrices are then summed in thread order, so the result is deterministic for a given
-// thread count.
+// with a symmetric rank update (a syrk; learn/blas.h: OpenBLAS where available, on the calling
+// thread only, else Eigen's rankUpdate). The threads' matrices are then summed in thread order,
+// so the result is deterministic for a given thread count.
 class MlpLeastSquares : public LmProblem {
  public:
   // inputs: inputs x N, targets: outputs x N, both already scaled as the net sees them.

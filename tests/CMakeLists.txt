@@ -37,6 +37,8 @@ endif()
 # -march=native code mixes Eigen's alignment assumptions); it compiles the one learn/ file it
 # needs itself.
 if(TARGET bodyspace-bench-body-model)
+  # The epoch floor's reference includes OpenBLAS's own threaded syrk when learn/ uses OpenBLAS.
+  target_link_libraries(bodyspace-bench-body-model PRIVATE bodyspace_blas)
   find_package(Ceres QUIET)
   if(Ceres_FOUND)
     add_executable(bodyspace-bench-body-model-ceres EXCLUDE_FROM_ALL

@@ -3,22 +3,30 @@
 // accuracy floors on 10,000-sample babbling logs of both arms.
 //
 //   bodyspace-bench-body-model                         every section
-//   bodyspace-bench-body-model --section=epoch|ceres|accuracy|micro
-//   options: --threads=N --ceres-target-mm=X --accuracy-budget=S --samples=N
+//   bodyspace-bench-body-model --section=epoch|ceres|accuracy|micro (or a list: epoch,ceres)
+//   options: --threads=N --ceres-target-mm=X --ceres-dense=eigen|lapack --accuracy-budget=S
+//            --samples=N
 //
 // Numbers are printed, never asserted: the floors are for people to read (and CI to log).
 
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#ifdef BODYSPACE_HAVE_OPENBLAS
+#include <cblas.h>
+#endif
+
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
 
+#include "learn/blas.h"
 #include "learn/body_training.h"
 #include "learn/lm_solver.h"
 #include "learn/mlp.h"
@@ -38,7 +46,8 @@ struct Flags {
   std::string section = "all";
   int threads = 0;
   double ceres_target_mm = 20;
-  double accuracy_budget_s = 0;  // 0: TrainBodyOptions' default
+  std::string ceres_dense = "eigen";  // Ceres' dense_linear_algebra_library_type: eigen|lapack
+  double accuracy_budget_s = 0;       // 0: TrainBodyOptions' default
   int samples = 10000;
 };
 Flags g_flags;
@@ -55,11 +64,22 @@ learn::MlpShape PaperShape(int outputs) {
   return shape;
 }
 
-// One syrk of an m x n matrix, the reference of the epoch floor: Eigen's rankUpdate of the whole
-// stored matrix (what a textbook LM does; single-threaded in Eigen), and the same split over
-// the threads by rows (a stricter reference: the best one can do with the matrix stored).
+// One syrk of an m x n matrix, the reference of the epoch floor, by every route this machine
+// offers, so that the floor is measured against the fastest: Eigen's rankUpdate of the whole
+// stored matrix (what a textbook LM does; single-threaded in Eigen, SSE only in this build), the
+// same split over the threads by rows with the kernel learn/ uses (learn/blas.h), and, with
+// OpenBLAS, its own multi-threaded dsyrk of the whole stored matrix.
 struct SyrkTimes {
-  double eigen_s = 0, threaded_s = 0;
+  double eigen_s = 0, split_s = 0, openblas_s = -1;  // -1: not measured
+  double Fastest() const {
+    double best = std::min(eigen_s, split_s);
+    if (openblas_s > 0) best = std::min(best, openblas_s);
+    return best;
+  }
+  const char* FastestName() const {
+    if (openblas_s > 0 && openblas_s <= std::min(eigen_s, split_s)) return "OpenBLAS threaded";
+    return split_s <= eigen_s ? "split" : "Eigen";
+  }
 };
 
 SyrkTimes TimeSyrk(int m, int n, int threads) {
@@ -73,25 +93,54 @@ SyrkTimes TimeSyrk(int m, int n, int threads) {
     benchmark::DoNotOptimize(a.data());
   }
   {
+    // Rows of J are columns of J^T: each thread updates with its own m / threads rows, stored
+    // transposed (n x rows) as learn/ stores its blocks.
+    const Eigen::MatrixXd jt = j.transpose();
     std::vector<Eigen::MatrixXd> acc(threads, Eigen::MatrixXd::Zero(n, n));
     const Clock::time_point t = Clock::now();
 #pragma omp parallel num_threads(threads)
     {
       const int k = omp_get_thread_num();
       const int begin = m * k / threads, end = m * (k + 1) / threads;
-      acc[k].selfadjointView<Eigen::Lower>().rankUpdate(
-          j.middleRows(begin, end - begin).transpose());
+      learn::SyrkLowerAdd(n, end - begin, jt.data() + static_cast<Eigen::Index>(begin) * n, n,
+                          acc[k].data(), n);
     }
     for (int k = 1; k < threads; ++k) acc[0] += acc[k];
-    times.threaded_s = Seconds(t);
+    times.split_s = Seconds(t);
     benchmark::DoNotOptimize(acc[0].data());
   }
+#ifdef BODYSPACE_HAVE_OPENBLAS
+  {
+    // OpenBLAS's own threads (the OpenMP variant sizes its team by omp_get_max_threads()).
+    const int previous = omp_get_max_threads();
+    openblas_set_num_threads(threads);
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+    const Clock::time_point t = Clock::now();
+    cblas_dsyrk(CblasColMajor, CblasLower, CblasTrans, n, m, 1.0, j.data(), m, 0.0, a.data(), n);
+    times.openblas_s = Seconds(t);
+    benchmark::DoNotOptimize(a.data());
+    // Back to what learn/blas.h expects: one thread for the pthreads variant, the previous
+    // OpenMP default for the OpenMP variant (where openblas_set_num_threads sets it).
+    openblas_set_num_threads(openblas_get_parallel() == 1 ? 1 : previous);
+    omp_set_num_threads(previous);
+  }
+#endif
   return times;
+}
+
+std::string Load() {
+  double load[3] = {-1, -1, -1};
+  if (getloadavg(load, 3) < 0) return "load unknown";
+  char text[96];
+  std::snprintf(text, sizeof(text), "load average %.2f %.2f %.2f", load[0], load[1], load[2]);
+  return text;
 }
 
 void EpochSection() {
   const int threads = g_flags.threads > 0 ? g_flags.threads : omp_get_max_threads();
-  std::printf("== epoch vs syrk (%d threads, %d samples) ==\n", threads, g_flags.samples);
+  std::printf("== epoch vs syrk (%d threads, %d samples; %s) ==\n", threads, g_flags.samples,
+              Load().c_str());
+  std::printf("learn/ dense kernels: %s\n", learn::DenseKernelsName().c_str());
   for (int outputs : {3, 6}) {
     const Problem p = MakeProblem(g_flags.samples, 1000, outputs, 7);
     learn::MlpLeastSquaresOptions lso;
@@ -116,16 +165,21 @@ void EpochSection() {
         "%.3f per epoch; %.2f trials/epoch)\n",
         outputs, m, n, epoch, s.linearize_s / s.epochs, s.factorize_s / s.epochs,
         s.evaluate_s / s.epochs, static_cast<double>(s.trials) / s.epochs);
-    std::printf("  syrk %d x %d: Eigen %.3f s, %d-thread %.3f s\n", m, n, actual.eigen_s, threads,
-                actual.threaded_s);
+    std::printf("  syrk %d x %d: Eigen %.3f s, %d-thread split %.3f s", m, n, actual.eigen_s,
+                threads, actual.split_s);
+    if (actual.openblas_s > 0) {
+      std::printf(", OpenBLAS %d-thread %.3f s", threads, actual.openblas_s);
+    }
     std::printf(
-        "  RATIO epoch / syrk(Eigen) = %.3f (floor <= 1.25); epoch / syrk(%d-thread) = %.3f\n",
-        epoch / actual.eigen_s, threads, epoch / actual.threaded_s);
+        "\n  RATIO epoch / fastest syrk (%s) = %.3f (floor <= 1.25); epoch / Eigen = %.3f\n",
+        actual.FastestName(), epoch / actual.Fastest(), epoch / actual.eigen_s);
     if (n != 1703) {
       const SyrkTimes stated = TimeSyrk(m, 1703, threads);
-      std::printf("  syrk %d x 1703 (the issue's size): Eigen %.3f s -> epoch / syrk = %.3f\n", m,
-                  stated.eigen_s, epoch / stated.eigen_s);
+      std::printf(
+          "  syrk %d x 1703 (the issue's size): fastest (%s) %.3f s -> epoch / syrk = %.3f\n", m,
+          stated.FastestName(), stated.Fastest(), epoch / stated.Fastest());
     }
+    std::printf("  (%s)\n", Load().c_str());
     std::fflush(stdout);
   }
 }
@@ -157,8 +211,24 @@ void CeresSection() {
       learn::RunLm(lm, &train, &val, &x,
                    [&](const learn::LmEpochRecord& r) { return r.validation_mse > target_mse; });
   const double ours_s = Seconds(t0);
-  std::printf("bodyspace LM: %.2f s, %d epochs, %d trials, validation %.3f mm\n", ours_s,
-              ours.epochs, ours.trials, std::sqrt(ours.history.back().validation_mse) * to_mm);
+  std::printf(
+      "bodyspace LM (%s; trainlm damping, mu0 1e-3, Marquardt scaling): %.2f s, %d epochs, %d "
+      "trials, validation %.3f mm\n",
+      learn::DenseKernelsName().c_str(), ours_s, ours.epochs, ours.trials,
+      std::sqrt(ours.history.back().validation_mse) * to_mm);
+  // Epoch 1's "other" includes the initial training and validation errors.
+  std::printf("  per epoch (the time between two epoch records):\n");
+  double previous_s = 0;
+  for (const learn::LmEpochRecord& r : ours.history) {
+    std::printf(
+        "    epoch %2d: %.3f s = linearize %.3f + factorize %.3f + evaluate %.3f + other %.3f; "
+        "%d trials, validation %.2f mm\n",
+        r.epoch, r.elapsed_s - previous_s, r.linearize_s, r.factorize_s, r.evaluate_s,
+        r.elapsed_s - previous_s - r.linearize_s - r.factorize_s - r.evaluate_s, r.trials,
+        std::sqrt(r.validation_mse) * to_mm);
+    previous_s = r.elapsed_s;
+  }
+  std::printf("  (%s)\n", Load().c_str());
   // Ceres runs in its own process (bodyspace-bench-body-model-ceres, beside this binary): the
   // Debian library is built for generic x86-64, and linking it into code built with
   // -march=native mixes Eigen's 16- and 64-byte alignment assumptions (an ODR clash).
@@ -167,8 +237,9 @@ void CeresSection() {
   helper = (slash == std::string::npos ? std::string() : helper.substr(0, slash + 1)) +
            "bodyspace-bench-body-model-ceres";
   char command[1024];
-  std::snprintf(command, sizeof(command), "%s --samples=%d --threads=%d --target-mm=%g 2>&1",
-                helper.c_str(), g_flags.samples, threads, g_flags.ceres_target_mm);
+  std::snprintf(command, sizeof(command),
+                "%s --samples=%d --threads=%d --target-mm=%g --dense=%s 2>&1", helper.c_str(),
+                g_flags.samples, threads, g_flags.ceres_target_mm, g_flags.ceres_dense.c_str());
   FILE* pipe = popen(command, "r");
   double ceres_s = -1;
   if (pipe) {
@@ -180,8 +251,8 @@ void CeresSection() {
     pclose(pipe);
   }
   if (ceres_s > 0) {
-    std::printf("RATIO Ceres / bodyspace time to %.2f mm = %.2f (floor >= 3)\n",
-                g_flags.ceres_target_mm, ceres_s / ours_s);
+    std::printf("RATIO Ceres / bodyspace time to %.2f mm = %.2f (floor >= 3; %s)\n",
+                g_flags.ceres_target_mm, ceres_s / ours_s, Load().c_str());
   } else {
     std::printf("no Ceres result (is libceres-dev installed and %s built?)\n", helper.c_str());
   }
@@ -253,6 +324,8 @@ int main(int argc, char** argv) {
       g_flags.threads = std::atoi(v);
     } else if (const char* v = value("--ceres-target-mm=")) {
       g_flags.ceres_target_mm = std::atof(v);
+    } else if (const char* v = value("--ceres-dense=")) {
+      g_flags.ceres_dense = v;
     } else if (const char* v = value("--accuracy-budget=")) {
       g_flags.accuracy_budget_s = std::atof(v);
     } else if (const char* v = value("--samples=")) {
@@ -261,11 +334,16 @@ int main(int argc, char** argv) {
       rest.push_back(argv[i]);
     }
   }
-  const std::string& s = g_flags.section;
-  if (s == "all" || s == "epoch") EpochSection();
-  if (s == "all" || s == "ceres") CeresSection();
-  if (s == "all" || s == "accuracy") AccuracySection();
-  if (s == "all" || s == "micro") {
+  // --section takes one name or a comma-separated list ("epoch,ceres").
+  const std::string sections = "," + g_flags.section + ",";
+  auto wanted = [&](const char* name) {
+    return g_flags.section == "all" ||
+           sections.find("," + std::string(name) + ",") != std::string::npos;
+  };
+  if (wanted("epoch")) EpochSection();
+  if (wanted("ceres")) CeresSection();
+  if (wanted("accuracy")) AccuracySection();
+  if (wanted("micro")) {
     int n = static_cast<int>(rest.size());
     benchmark::Initialize(&n, rest.data());
     benchmark::RunSpecifiedBenchmarks();

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "learn/mlp.h"
 #include "tests/learn/body_fixture.h"
@@ -79,7 +80,9 @@ class StopAtValidation : public ceres::IterationCallback {
 int main(int argc, char** argv) {
   int samples = 10000, threads = 2, outputs = 3;
   double target_mm = 20;
+  std::string dense = "eigen";
   for (int i = 1; i < argc; ++i) {
+    if (!std::strncmp(argv[i], "--dense=", 8)) dense = argv[i] + 8;
     if (!std::strncmp(argv[i], "--samples=", 10)) samples = std::atoi(argv[i] + 10);
     if (!std::strncmp(argv[i], "--threads=", 10)) threads = std::atoi(argv[i] + 10);
     if (!std::strncmp(argv[i], "--target-mm=", 12)) target_mm = std::atof(argv[i] + 12);
@@ -104,7 +107,10 @@ int main(int argc, char** argv) {
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.dense_linear_algebra_library_type = ceres::EIGEN;
+  // EIGEN (the default): Ceres' Eigen, as Debian compiled it (baseline x86-64, SSE2), both for
+  // forming J^T J and for its Cholesky. LAPACK: the Cholesky by the system LAPACK (with
+  // libopenblas installed, OpenBLAS's), J^T J still by Eigen's rankUpdate inside libceres.
+  so.dense_linear_algebra_library_type = dense == "lapack" ? ceres::LAPACK : ceres::EIGEN;
   so.num_threads = threads;
   so.max_num_iterations = 2000;
   so.initial_trust_region_radius = 1e3;  // = 1 / mu, bodyspace's initial mu 1e-3
@@ -115,6 +121,15 @@ int main(int argc, char** argv) {
   so.logging_type = ceres::SILENT;
   StopAtValidation stop(shape, &d, params.data(), target_mse);
   so.callbacks.push_back(&stop);
+  std::printf(
+      "Ceres %s configuration: LEVENBERG_MARQUARDT, DENSE_NORMAL_CHOLESKY, dense library %s, "
+      "num_threads %d (residual and Jacobian evaluation; J^T J and its Cholesky run on one "
+      "thread), initial_trust_region_radius %g, %d residual blocks of %d samples, one "
+      "parameter block of %d, analytic Jacobian (learn::Mlp::ParameterJacobian), tolerances "
+      "0, stop by a callback at validation %.2f mm\n",
+      CERES_VERSION_STRING, dense == "lapack" ? "LAPACK" : "EIGEN", so.num_threads,
+      so.initial_trust_region_radius, problem.NumResidualBlocks(), kChunk, shape.NumParameters(),
+      target_mm);
   ceres::Solver::Summary cs;
   const auto t0 = std::chrono::steady_clock::now();
   ceres::Solve(so, &problem, &cs);
