@@ -5,7 +5,7 @@
 //   bodyspace-bench-body-model                         every section
 //   bodyspace-bench-body-model --section=epoch|ceres|accuracy|micro (or a list: epoch,ceres)
 //   options: --threads=N --ceres-target-mm=X --ceres-dense=eigen|lapack --accuracy-budget=S
-//            --samples=N
+//            --samples=N --block=ROWS --syrk-repeats=N --outputs=3|6 (epoch section)
 //
 // Numbers are printed, never asserted: the floors are for people to read (and CI to log).
 
@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <iostream>
 #include <string>
 
@@ -42,6 +43,14 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
+// CPU time of the whole process (all threads), s. On a machine shared with other work, wall
+// time / CPU time shows how much of the cores a measurement got.
+double ProcessCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 struct Flags {
   std::string section = "all";
   int threads = 0;
@@ -49,6 +58,9 @@ struct Flags {
   std::string ceres_dense = "eigen";  // Ceres' dense_linear_algebra_library_type: eigen|lapack
   double accuracy_budget_s = 0;       // 0: TrainBodyOptions' default
   int samples = 10000;
+  int block_residuals = 0;  // 0: MlpLeastSquaresOptions' default
+  int outputs = 0;          // epoch section: 3 or 6 only; 0 = both
+  int syrk_repeats = 2;     // each syrk reference is timed this often; the fastest counts
 };
 Flags g_flags;
 const char* g_argv0 = "";
@@ -70,11 +82,17 @@ learn::MlpShape PaperShape(int outputs) {
 // same split over the threads by rows with the kernel learn/ uses (learn/blas.h), and, with
 // OpenBLAS, its own multi-threaded dsyrk of the whole stored matrix.
 struct SyrkTimes {
-  double eigen_s = 0, split_s = 0, openblas_s = -1;  // -1: not measured
+  // Wall time of each route (the fastest of --syrk-repeats runs, Eigen's once), and the process
+  // CPU time of the fastest route's run. -1: not measured.
+  double eigen_s = 0, split_s = 0, openblas_s = -1;
+  double split_cpu_s = 0, openblas_cpu_s = -1;
   double Fastest() const {
     double best = std::min(eigen_s, split_s);
     if (openblas_s > 0) best = std::min(best, openblas_s);
     return best;
+  }
+  double FastestCpu() const {
+    return openblas_s > 0 && openblas_s < split_s ? openblas_cpu_s : split_cpu_s;
   }
   const char* FastestName() const {
     if (openblas_s > 0 && openblas_s <= std::min(eigen_s, split_s)) return "OpenBLAS threaded";
@@ -92,11 +110,13 @@ SyrkTimes TimeSyrk(int m, int n, int threads) {
     times.eigen_s = Seconds(t);
     benchmark::DoNotOptimize(a.data());
   }
-  {
-    // Rows of J are columns of J^T: each thread updates with its own m / threads rows, stored
-    // transposed (n x rows) as learn/ stores its blocks.
-    const Eigen::MatrixXd jt = j.transpose();
+  // Rows of J are columns of J^T: each thread updates with its own m / threads rows, stored
+  // transposed (n x rows) as learn/ stores its blocks.
+  const Eigen::MatrixXd jt = j.transpose();
+  times.split_s = 1e30;
+  for (int repeat = 0; repeat < g_flags.syrk_repeats; ++repeat) {
     std::vector<Eigen::MatrixXd> acc(threads, Eigen::MatrixXd::Zero(n, n));
+    const double cpu = ProcessCpuSeconds();
     const Clock::time_point t = Clock::now();
 #pragma omp parallel num_threads(threads)
     {
@@ -106,24 +126,33 @@ SyrkTimes TimeSyrk(int m, int n, int threads) {
                           acc[k].data(), n);
     }
     for (int k = 1; k < threads; ++k) acc[0] += acc[k];
-    times.split_s = Seconds(t);
+    const double wall = Seconds(t);
+    if (wall < times.split_s) {
+      times.split_s = wall;
+      times.split_cpu_s = ProcessCpuSeconds() - cpu;
+    }
     benchmark::DoNotOptimize(acc[0].data());
   }
 #ifdef BODYSPACE_HAVE_OPENBLAS
-  {
-    // OpenBLAS's own threads (the OpenMP variant sizes its team by omp_get_max_threads()).
-    const int previous = omp_get_max_threads();
-    openblas_set_num_threads(threads);
+  // OpenBLAS's own threads (the OpenMP variant sizes its team by omp_get_max_threads()).
+  const int previous = omp_get_max_threads();
+  openblas_set_num_threads(threads);
+  for (int repeat = 0; repeat < g_flags.syrk_repeats; ++repeat) {
     Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+    const double cpu = ProcessCpuSeconds();
     const Clock::time_point t = Clock::now();
     cblas_dsyrk(CblasColMajor, CblasLower, CblasTrans, n, m, 1.0, j.data(), m, 0.0, a.data(), n);
-    times.openblas_s = Seconds(t);
+    const double wall = Seconds(t);
+    if (times.openblas_s < 0 || wall < times.openblas_s) {
+      times.openblas_s = wall;
+      times.openblas_cpu_s = ProcessCpuSeconds() - cpu;
+    }
     benchmark::DoNotOptimize(a.data());
-    // Back to what learn/blas.h expects: one thread for the pthreads variant, the previous
-    // OpenMP default for the OpenMP variant (where openblas_set_num_threads sets it).
-    openblas_set_num_threads(openblas_get_parallel() == 1 ? 1 : previous);
-    omp_set_num_threads(previous);
   }
+  // Back to what learn/blas.h expects: one thread for the pthreads variant, the previous
+  // OpenMP default for the OpenMP variant (where openblas_set_num_threads sets it).
+  openblas_set_num_threads(openblas_get_parallel() == 1 ? 1 : previous);
+  omp_set_num_threads(previous);
 #endif
   return times;
 }
@@ -142,9 +171,11 @@ void EpochSection() {
               Load().c_str());
   std::printf("learn/ dense kernels: %s\n", learn::DenseKernelsName().c_str());
   for (int outputs : {3, 6}) {
+    if (g_flags.outputs > 0 && outputs != g_flags.outputs) continue;
     const Problem p = MakeProblem(g_flags.samples, 1000, outputs, 7);
     learn::MlpLeastSquaresOptions lso;
     lso.threads = threads;
+    if (g_flags.block_residuals > 0) lso.block_residuals = g_flags.block_residuals;
     learn::MlpLeastSquares problem(PaperShape(outputs), p.x, p.t, lso);
     learn::Mlp mlp(PaperShape(outputs));
     mlp.InitializeRandom(3);
@@ -156,8 +187,10 @@ void EpochSection() {
     lm.max_fail = 0;
     learn::RunLm(lm, &problem, nullptr, &x);
     lm.max_epochs = 10;
+    const double cpu0 = ProcessCpuSeconds();
     const learn::LmSummary s = learn::RunLm(lm, &problem, nullptr, &x);
     const double epoch = s.SecondsPerEpoch();
+    const double epoch_cpu = (ProcessCpuSeconds() - cpu0) / std::max(1, s.epochs);
     const int m = problem.NumResiduals(), n = problem.NumParameters();
     const SyrkTimes actual = TimeSyrk(m, n, threads);
     std::printf(
@@ -173,6 +206,13 @@ void EpochSection() {
     std::printf(
         "\n  RATIO epoch / fastest syrk (%s) = %.3f (floor <= 1.25); epoch / Eigen = %.3f\n",
         actual.FastestName(), epoch / actual.Fastest(), epoch / actual.eigen_s);
+    // Threads waiting at a barrier spin, so CPU time counts them as busy: the share is an upper
+    // bound of the cores the measurement really had.
+    std::printf(
+        "  CPU time: epoch %.3f s, fastest syrk %.3f s -> ratio %.3f (CPU / (wall x threads): "
+        "epoch %.2f, syrk %.2f)\n",
+        epoch_cpu, actual.FastestCpu(), epoch_cpu / actual.FastestCpu(),
+        epoch_cpu / (epoch * threads), actual.FastestCpu() / (actual.Fastest() * threads));
     if (n != 1703) {
       const SyrkTimes stated = TimeSyrk(m, 1703, threads);
       std::printf(
@@ -196,6 +236,7 @@ void CeresSection() {
       g_flags.ceres_target_mm, g_flags.samples, outputs, threads);
   learn::MlpLeastSquaresOptions lso;
   lso.threads = threads;
+  if (g_flags.block_residuals > 0) lso.block_residuals = g_flags.block_residuals;
   learn::MlpLeastSquares train(PaperShape(outputs), p.x, p.t, lso);
   learn::MlpLeastSquares val(PaperShape(outputs), p.x_val, p.t_val, lso);
   learn::Mlp mlp(PaperShape(outputs));
@@ -206,11 +247,13 @@ void CeresSection() {
   learn::LmOptions lm;
   lm.max_epochs = 2000;
   lm.max_fail = 0;
+  const double cpu0 = ProcessCpuSeconds();
   const Clock::time_point t0 = Clock::now();
   const learn::LmSummary ours =
       learn::RunLm(lm, &train, &val, &x,
                    [&](const learn::LmEpochRecord& r) { return r.validation_mse > target_mse; });
   const double ours_s = Seconds(t0);
+  const double ours_cpu_s = ProcessCpuSeconds() - cpu0;
   std::printf(
       "bodyspace LM (%s; trainlm damping, mu0 1e-3, Marquardt scaling): %.2f s, %d epochs, %d "
       "trials, validation %.3f mm\n",
@@ -228,7 +271,8 @@ void CeresSection() {
         std::sqrt(r.validation_mse) * to_mm);
     previous_s = r.elapsed_s;
   }
-  std::printf("  (%s)\n", Load().c_str());
+  std::printf("  CPU %.2f s (CPU / (wall x %d threads) %.2f; %s)\n", ours_cpu_s, threads,
+              ours_cpu_s / (ours_s * threads), Load().c_str());
   // Ceres runs in its own process (bodyspace-bench-body-model-ceres, beside this binary): the
   // Debian library is built for generic x86-64, and linking it into code built with
   // -march=native mixes Eigen's 16- and 64-byte alignment assumptions (an ODR clash).
@@ -241,18 +285,25 @@ void CeresSection() {
                 "%s --samples=%d --threads=%d --target-mm=%g --dense=%s 2>&1", helper.c_str(),
                 g_flags.samples, threads, g_flags.ceres_target_mm, g_flags.ceres_dense.c_str());
   FILE* pipe = popen(command, "r");
-  double ceres_s = -1;
+  double ceres_s = -1, ceres_cpu_s = -1;
   if (pipe) {
     char line[1024];
     while (std::fgets(line, sizeof(line), pipe)) {
       std::fputs(line, stdout);
       std::sscanf(line, "CERES_SECONDS %lf", &ceres_s);
+      std::sscanf(line, "CERES_CPU_SECONDS %lf", &ceres_cpu_s);
     }
     pclose(pipe);
   }
   if (ceres_s > 0) {
     std::printf("RATIO Ceres / bodyspace time to %.2f mm = %.2f (floor >= 3; %s)\n",
                 g_flags.ceres_target_mm, ceres_s / ours_s, Load().c_str());
+    // Ceres forms J^T J and factorises on one thread, bodyspace on all of them: the CPU ratio is
+    // the work ratio, the wall ratio what a user waits.
+    if (ceres_cpu_s > 0) {
+      std::printf("  CPU time: Ceres %.2f s, bodyspace %.2f s -> ratio %.2f\n", ceres_cpu_s,
+                  ours_cpu_s, ceres_cpu_s / ours_cpu_s);
+    }
   } else {
     std::printf("no Ceres result (is libceres-dev installed and %s built?)\n", helper.c_str());
   }
@@ -328,6 +379,12 @@ int main(int argc, char** argv) {
       g_flags.ceres_dense = v;
     } else if (const char* v = value("--accuracy-budget=")) {
       g_flags.accuracy_budget_s = std::atof(v);
+    } else if (const char* v = value("--block=")) {
+      g_flags.block_residuals = std::atoi(v);
+    } else if (const char* v = value("--outputs=")) {
+      g_flags.outputs = std::atoi(v);
+    } else if (const char* v = value("--syrk-repeats=")) {
+      g_flags.syrk_repeats = std::max(1, std::atoi(v));
     } else if (const char* v = value("--samples=")) {
       g_flags.samples = std::atoi(v);
     } else {

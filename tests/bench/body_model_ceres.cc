@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -131,6 +132,12 @@ int main(int argc, char** argv) {
       so.initial_trust_region_radius, problem.NumResidualBlocks(), kChunk, shape.NumParameters(),
       target_mm);
   ceres::Solver::Summary cs;
+  auto process_cpu_s = [] {
+    timespec cpu{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu);
+    return static_cast<double>(cpu.tv_sec) + 1e-9 * static_cast<double>(cpu.tv_nsec);
+  };
+  const double cpu0 = process_cpu_s();
   const auto t0 = std::chrono::steady_clock::now();
   ceres::Solve(so, &problem, &cs);
   const double seconds =
@@ -142,6 +149,8 @@ int main(int argc, char** argv) {
       cs.num_successful_steps, std::sqrt(std::max(0.0, stop.last_mse)) * to_mm, cs.message.c_str());
   std::printf("  Ceres time: jacobian evaluation %.2f s, linear solver %.2f s\n",
               cs.jacobian_evaluation_time_in_seconds, cs.linear_solver_time_in_seconds);
+  const double cpu_s = process_cpu_s() - cpu0;  // of the solve only, like `seconds`
   std::printf("CERES_SECONDS %.6f\n", seconds);
+  std::printf("CERES_CPU_SECONDS %.6f\n", cpu_s);
   return stop.last_mse >= 0 && stop.last_mse <= target_mse ? 0 : 1;
 }
