@@ -15,6 +15,14 @@
 // per symbol, chosen by link order, so learn/ could silently run Eigen's kernels or other
 // folders OpenBLAS's. Explicit calls through this header have no such ambiguity.
 //
+// Memory: OpenBLAS keeps its packing buffers for the life of the process. Eigen's products
+// allocate theirs (megabytes for a 1577-row rank update) on every call, and glibc handed them
+// back to the kernel in between: with Eigen's kernels one Linearize() of the 30,000 x 1703
+// problem took about 90,000 page faults (0.6 s of system time, measured), more or fewer
+// depending on what the process had allocated and freed before (glibc's dynamic mmap and trim
+// thresholds): with the shared machine's load, the likely reason why the same epoch cost 2.3 s
+// in one benchmark section and 3.4 s in another. The Eigen fallback below still behaves so.
+//
 // Threads: learn/ parallelises itself (a fixed partition of the samples per thread, which keeps
 // results deterministic for a thread count); these kernels always run on the calling thread
 // only, so nothing is oversubscribed and every result depends only on the inputs. With
