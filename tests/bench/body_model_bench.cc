@@ -6,6 +6,7 @@
 //   bodyspace-bench-body-model --section=epoch|ceres|accuracy|micro (or a list: epoch,ceres)
 //   options: --threads=N --ceres-target-mm=X --ceres-dense=eigen|lapack --accuracy-budget=S
 //            --samples=N --block=ROWS --syrk-repeats=N --outputs=3|6 (epoch section)
+//            --mu0=X --damping=trainlm|nielsen --skip-ceres (ceres section)
 //
 // Numbers are printed, never asserted: the floors are for people to read (and CI to log).
 
@@ -55,8 +56,12 @@ struct Flags {
   std::string section = "all";
   int threads = 0;
   double ceres_target_mm = 20;
-  std::string ceres_dense = "eigen";  // Ceres' dense_linear_algebra_library_type: eigen|lapack
-  double accuracy_budget_s = 0;       // 0: TrainBodyOptions' default
+  std::string ceres_dense = "eigen";
+  bool skip_ceres = false;          // ceres section: bodyspace's side only
+  double mu0 = 1e-3;                // initial damping of both solvers (Ceres: radius 1 / mu0)
+  std::string damping = "trainlm";  // bodyspace's damping update: trainlm|nielsen  // Ceres'
+                                    // dense_linear_algebra_library_type: eigen|lapack
+  double accuracy_budget_s = 0;     // 0: TrainBodyOptions' default
   int samples = 10000;
   int block_residuals = 0;  // 0: MlpLeastSquaresOptions' default
   int outputs = 0;          // epoch section: 3 or 6 only; 0 = both
@@ -247,6 +252,11 @@ void CeresSection() {
   learn::LmOptions lm;
   lm.max_epochs = 2000;
   lm.max_fail = 0;
+  lm.damping.initial_mu = g_flags.mu0;
+  if (!learn::ParseLmDampingKind(g_flags.damping, &lm.damping.kind)) {
+    std::printf("--damping=%s: not trainlm or nielsen\n", g_flags.damping.c_str());
+    return;
+  }
   const double cpu0 = ProcessCpuSeconds();
   const Clock::time_point t0 = Clock::now();
   const learn::LmSummary ours =
@@ -255,10 +265,10 @@ void CeresSection() {
   const double ours_s = Seconds(t0);
   const double ours_cpu_s = ProcessCpuSeconds() - cpu0;
   std::printf(
-      "bodyspace LM (%s; trainlm damping, mu0 1e-3, Marquardt scaling): %.2f s, %d epochs, %d "
+      "bodyspace LM (%s; %s damping, mu0 %g, Marquardt scaling): %.2f s, %d epochs, %d "
       "trials, validation %.3f mm\n",
-      learn::DenseKernelsName().c_str(), ours_s, ours.epochs, ours.trials,
-      std::sqrt(ours.history.back().validation_mse) * to_mm);
+      learn::DenseKernelsName().c_str(), g_flags.damping.c_str(), g_flags.mu0, ours_s, ours.epochs,
+      ours.trials, std::sqrt(ours.history.back().validation_mse) * to_mm);
   // Epoch 1's "other" includes the initial training and validation errors.
   std::printf("  per epoch (the time between two epoch records):\n");
   double previous_s = 0;
@@ -276,14 +286,16 @@ void CeresSection() {
   // Ceres runs in its own process (bodyspace-bench-body-model-ceres, beside this binary): the
   // Debian library is built for generic x86-64, and linking it into code built with
   // -march=native mixes Eigen's 16- and 64-byte alignment assumptions (an ODR clash).
+  if (g_flags.skip_ceres) return;
   std::string helper = g_argv0;
   const size_t slash = helper.rfind('/');
   helper = (slash == std::string::npos ? std::string() : helper.substr(0, slash + 1)) +
            "bodyspace-bench-body-model-ceres";
   char command[1024];
   std::snprintf(command, sizeof(command),
-                "%s --samples=%d --threads=%d --target-mm=%g --dense=%s 2>&1", helper.c_str(),
-                g_flags.samples, threads, g_flags.ceres_target_mm, g_flags.ceres_dense.c_str());
+                "%s --samples=%d --threads=%d --target-mm=%g --dense=%s --mu0=%g 2>&1",
+                helper.c_str(), g_flags.samples, threads, g_flags.ceres_target_mm,
+                g_flags.ceres_dense.c_str(), g_flags.mu0);
   FILE* pipe = popen(command, "r");
   double ceres_s = -1, ceres_cpu_s = -1;
   if (pipe) {
@@ -375,6 +387,12 @@ int main(int argc, char** argv) {
       g_flags.threads = std::atoi(v);
     } else if (const char* v = value("--ceres-target-mm=")) {
       g_flags.ceres_target_mm = std::atof(v);
+    } else if (a == "--skip-ceres") {
+      g_flags.skip_ceres = true;
+    } else if (const char* v = value("--mu0=")) {
+      g_flags.mu0 = std::atof(v);
+    } else if (const char* v = value("--damping=")) {
+      g_flags.damping = v;
     } else if (const char* v = value("--ceres-dense=")) {
       g_flags.ceres_dense = v;
     } else if (const char* v = value("--accuracy-budget=")) {

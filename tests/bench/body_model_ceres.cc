@@ -82,8 +82,10 @@ int main(int argc, char** argv) {
   int samples = 10000, threads = 2, outputs = 3;
   double target_mm = 20;
   std::string dense = "eigen";
+  double mu0 = 1e-3;
   for (int i = 1; i < argc; ++i) {
     if (!std::strncmp(argv[i], "--dense=", 8)) dense = argv[i] + 8;
+    if (!std::strncmp(argv[i], "--mu0=", 6)) mu0 = std::atof(argv[i] + 6);
     if (!std::strncmp(argv[i], "--samples=", 10)) samples = std::atoi(argv[i] + 10);
     if (!std::strncmp(argv[i], "--threads=", 10)) threads = std::atoi(argv[i] + 10);
     if (!std::strncmp(argv[i], "--target-mm=", 12)) target_mm = std::atof(argv[i] + 12);
@@ -114,7 +116,7 @@ int main(int argc, char** argv) {
   so.dense_linear_algebra_library_type = dense == "lapack" ? ceres::LAPACK : ceres::EIGEN;
   so.num_threads = threads;
   so.max_num_iterations = 2000;
-  so.initial_trust_region_radius = 1e3;  // = 1 / mu, bodyspace's initial mu 1e-3
+  so.initial_trust_region_radius = 1 / mu0;  // Ceres' radius is 1 / mu
   so.function_tolerance = 0;
   so.gradient_tolerance = 0;
   so.parameter_tolerance = 0;
