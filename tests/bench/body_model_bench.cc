@@ -3,22 +3,32 @@
 // accuracy floors on 10,000-sample babbling logs of both arms.
 //
 //   bodyspace-bench-body-model                         every section
-//   bodyspace-bench-body-model --section=epoch|ceres|accuracy|micro
-//   options: --threads=N --ceres-target-mm=X --accuracy-budget=S --samples=N
+//   bodyspace-bench-body-model --section=epoch|ceres|accuracy|micro (or a list: epoch,ceres)
+//   options: --threads=N --ceres-target-mm=X --ceres-dense=eigen|lapack --accuracy-budget=S
+//            --samples=N --block=ROWS --syrk-repeats=N --outputs=3|6 (epoch section)
+//            --mu0=X --damping=trainlm|nielsen --skip-ceres (ceres section)
 //
 // Numbers are printed, never asserted: the floors are for people to read (and CI to log).
 
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#ifdef BODYSPACE_HAVE_OPENBLAS
+#include <cblas.h>
+#endif
+
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <iostream>
 #include <string>
 
+#include "learn/blas.h"
 #include "learn/body_training.h"
 #include "learn/lm_solver.h"
 #include "learn/mlp.h"
@@ -34,12 +44,28 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
+// CPU time of the whole process (all threads), s. On a machine shared with other work, wall
+// time / CPU time shows how much of the cores a measurement got.
+double ProcessCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 struct Flags {
   std::string section = "all";
   int threads = 0;
   double ceres_target_mm = 20;
-  double accuracy_budget_s = 0;  // 0: TrainBodyOptions' default
+  std::string ceres_dense = "eigen";
+  bool skip_ceres = false;          // ceres section: bodyspace's side only
+  double mu0 = 1e-3;                // initial damping of both solvers (Ceres: radius 1 / mu0)
+  std::string damping = "trainlm";  // bodyspace's damping update: trainlm|nielsen  // Ceres'
+                                    // dense_linear_algebra_library_type: eigen|lapack
+  double accuracy_budget_s = 0;     // 0: TrainBodyOptions' default
   int samples = 10000;
+  int block_residuals = 0;  // 0: MlpLeastSquaresOptions' default
+  int outputs = 0;          // epoch section: 3 or 6 only; 0 = both
+  int syrk_repeats = 2;     // each syrk reference is timed this often; the fastest counts
 };
 Flags g_flags;
 const char* g_argv0 = "";
@@ -55,11 +81,28 @@ learn::MlpShape PaperShape(int outputs) {
   return shape;
 }
 
-// One syrk of an m x n matrix, the reference of the epoch floor: Eigen's rankUpdate of the whole
-// stored matrix (what a textbook LM does; single-threaded in Eigen), and the same split over
-// the threads by rows (a stricter reference: the best one can do with the matrix stored).
+// One syrk of an m x n matrix, the reference of the epoch floor, by every route this machine
+// offers, so that the floor is measured against the fastest: Eigen's rankUpdate of the whole
+// stored matrix (what a textbook LM does; single-threaded in Eigen, SSE only in this build), the
+// same split over the threads by rows with the kernel learn/ uses (learn/blas.h), and, with
+// OpenBLAS, its own multi-threaded dsyrk of the whole stored matrix.
 struct SyrkTimes {
-  double eigen_s = 0, threaded_s = 0;
+  // Wall time of each route (the fastest of --syrk-repeats runs, Eigen's once), and the process
+  // CPU time of the fastest route's run. -1: not measured.
+  double eigen_s = 0, split_s = 0, openblas_s = -1;
+  double split_cpu_s = 0, openblas_cpu_s = -1;
+  double Fastest() const {
+    double best = std::min(eigen_s, split_s);
+    if (openblas_s > 0) best = std::min(best, openblas_s);
+    return best;
+  }
+  double FastestCpu() const {
+    return openblas_s > 0 && openblas_s < split_s ? openblas_cpu_s : split_cpu_s;
+  }
+  const char* FastestName() const {
+    if (openblas_s > 0 && openblas_s <= std::min(eigen_s, split_s)) return "OpenBLAS threaded";
+    return split_s <= eigen_s ? "split" : "Eigen";
+  }
 };
 
 SyrkTimes TimeSyrk(int m, int n, int threads) {
@@ -72,30 +115,72 @@ SyrkTimes TimeSyrk(int m, int n, int threads) {
     times.eigen_s = Seconds(t);
     benchmark::DoNotOptimize(a.data());
   }
-  {
+  // Rows of J are columns of J^T: each thread updates with its own m / threads rows, stored
+  // transposed (n x rows) as learn/ stores its blocks.
+  const Eigen::MatrixXd jt = j.transpose();
+  times.split_s = 1e30;
+  for (int repeat = 0; repeat < g_flags.syrk_repeats; ++repeat) {
     std::vector<Eigen::MatrixXd> acc(threads, Eigen::MatrixXd::Zero(n, n));
+    const double cpu = ProcessCpuSeconds();
     const Clock::time_point t = Clock::now();
 #pragma omp parallel num_threads(threads)
     {
       const int k = omp_get_thread_num();
       const int begin = m * k / threads, end = m * (k + 1) / threads;
-      acc[k].selfadjointView<Eigen::Lower>().rankUpdate(
-          j.middleRows(begin, end - begin).transpose());
+      learn::SyrkLowerAdd(n, end - begin, jt.data() + static_cast<Eigen::Index>(begin) * n, n,
+                          acc[k].data(), n);
     }
     for (int k = 1; k < threads; ++k) acc[0] += acc[k];
-    times.threaded_s = Seconds(t);
+    const double wall = Seconds(t);
+    if (wall < times.split_s) {
+      times.split_s = wall;
+      times.split_cpu_s = ProcessCpuSeconds() - cpu;
+    }
     benchmark::DoNotOptimize(acc[0].data());
   }
+#ifdef BODYSPACE_HAVE_OPENBLAS
+  // OpenBLAS's own threads (the OpenMP variant sizes its team by omp_get_max_threads()).
+  const int previous = omp_get_max_threads();
+  openblas_set_num_threads(threads);
+  for (int repeat = 0; repeat < g_flags.syrk_repeats; ++repeat) {
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+    const double cpu = ProcessCpuSeconds();
+    const Clock::time_point t = Clock::now();
+    cblas_dsyrk(CblasColMajor, CblasLower, CblasTrans, n, m, 1.0, j.data(), m, 0.0, a.data(), n);
+    const double wall = Seconds(t);
+    if (times.openblas_s < 0 || wall < times.openblas_s) {
+      times.openblas_s = wall;
+      times.openblas_cpu_s = ProcessCpuSeconds() - cpu;
+    }
+    benchmark::DoNotOptimize(a.data());
+  }
+  // Back to what learn/blas.h expects: one thread for the pthreads variant, the previous
+  // OpenMP default for the OpenMP variant (where openblas_set_num_threads sets it).
+  openblas_set_num_threads(openblas_get_parallel() == 1 ? 1 : previous);
+  omp_set_num_threads(previous);
+#endif
   return times;
+}
+
+std::string Load() {
+  double load[3] = {-1, -1, -1};
+  if (getloadavg(load, 3) < 0) return "load unknown";
+  char text[96];
+  std::snprintf(text, sizeof(text), "load average %.2f %.2f %.2f", load[0], load[1], load[2]);
+  return text;
 }
 
 void EpochSection() {
   const int threads = g_flags.threads > 0 ? g_flags.threads : omp_get_max_threads();
-  std::printf("== epoch vs syrk (%d threads, %d samples) ==\n", threads, g_flags.samples);
+  std::printf("== epoch vs syrk (%d threads, %d samples; %s) ==\n", threads, g_flags.samples,
+              Load().c_str());
+  std::printf("learn/ dense kernels: %s\n", learn::DenseKernelsName().c_str());
   for (int outputs : {3, 6}) {
+    if (g_flags.outputs > 0 && outputs != g_flags.outputs) continue;
     const Problem p = MakeProblem(g_flags.samples, 1000, outputs, 7);
     learn::MlpLeastSquaresOptions lso;
     lso.threads = threads;
+    if (g_flags.block_residuals > 0) lso.block_residuals = g_flags.block_residuals;
     learn::MlpLeastSquares problem(PaperShape(outputs), p.x, p.t, lso);
     learn::Mlp mlp(PaperShape(outputs));
     mlp.InitializeRandom(3);
@@ -107,8 +192,10 @@ void EpochSection() {
     lm.max_fail = 0;
     learn::RunLm(lm, &problem, nullptr, &x);
     lm.max_epochs = 10;
+    const double cpu0 = ProcessCpuSeconds();
     const learn::LmSummary s = learn::RunLm(lm, &problem, nullptr, &x);
     const double epoch = s.SecondsPerEpoch();
+    const double epoch_cpu = (ProcessCpuSeconds() - cpu0) / std::max(1, s.epochs);
     const int m = problem.NumResiduals(), n = problem.NumParameters();
     const SyrkTimes actual = TimeSyrk(m, n, threads);
     std::printf(
@@ -116,16 +203,28 @@ void EpochSection() {
         "%.3f per epoch; %.2f trials/epoch)\n",
         outputs, m, n, epoch, s.linearize_s / s.epochs, s.factorize_s / s.epochs,
         s.evaluate_s / s.epochs, static_cast<double>(s.trials) / s.epochs);
-    std::printf("  syrk %d x %d: Eigen %.3f s, %d-thread %.3f s\n", m, n, actual.eigen_s, threads,
-                actual.threaded_s);
+    std::printf("  syrk %d x %d: Eigen %.3f s, %d-thread split %.3f s", m, n, actual.eigen_s,
+                threads, actual.split_s);
+    if (actual.openblas_s > 0) {
+      std::printf(", OpenBLAS %d-thread %.3f s", threads, actual.openblas_s);
+    }
     std::printf(
-        "  RATIO epoch / syrk(Eigen) = %.3f (floor <= 1.25); epoch / syrk(%d-thread) = %.3f\n",
-        epoch / actual.eigen_s, threads, epoch / actual.threaded_s);
+        "\n  RATIO epoch / fastest syrk (%s) = %.3f (floor <= 1.25); epoch / Eigen = %.3f\n",
+        actual.FastestName(), epoch / actual.Fastest(), epoch / actual.eigen_s);
+    // Threads waiting at a barrier spin, so CPU time counts them as busy: the share is an upper
+    // bound of the cores the measurement really had.
+    std::printf(
+        "  CPU time: epoch %.3f s, fastest syrk %.3f s -> ratio %.3f (CPU / (wall x threads): "
+        "epoch %.2f, syrk %.2f)\n",
+        epoch_cpu, actual.FastestCpu(), epoch_cpu / actual.FastestCpu(),
+        epoch_cpu / (epoch * threads), actual.FastestCpu() / (actual.Fastest() * threads));
     if (n != 1703) {
       const SyrkTimes stated = TimeSyrk(m, 1703, threads);
-      std::printf("  syrk %d x 1703 (the issue's size): Eigen %.3f s -> epoch / syrk = %.3f\n", m,
-                  stated.eigen_s, epoch / stated.eigen_s);
+      std::printf(
+          "  syrk %d x 1703 (the issue's size): fastest (%s) %.3f s -> epoch / syrk = %.3f\n", m,
+          stated.FastestName(), stated.Fastest(), epoch / stated.Fastest());
     }
+    std::printf("  (%s)\n", Load().c_str());
     std::fflush(stdout);
   }
 }
@@ -142,6 +241,7 @@ void CeresSection() {
       g_flags.ceres_target_mm, g_flags.samples, outputs, threads);
   learn::MlpLeastSquaresOptions lso;
   lso.threads = threads;
+  if (g_flags.block_residuals > 0) lso.block_residuals = g_flags.block_residuals;
   learn::MlpLeastSquares train(PaperShape(outputs), p.x, p.t, lso);
   learn::MlpLeastSquares val(PaperShape(outputs), p.x_val, p.t_val, lso);
   learn::Mlp mlp(PaperShape(outputs));
@@ -152,36 +252,70 @@ void CeresSection() {
   learn::LmOptions lm;
   lm.max_epochs = 2000;
   lm.max_fail = 0;
+  lm.damping.initial_mu = g_flags.mu0;
+  if (!learn::ParseLmDampingKind(g_flags.damping, &lm.damping.kind)) {
+    std::printf("--damping=%s: not trainlm or nielsen\n", g_flags.damping.c_str());
+    return;
+  }
+  const double cpu0 = ProcessCpuSeconds();
   const Clock::time_point t0 = Clock::now();
   const learn::LmSummary ours =
       learn::RunLm(lm, &train, &val, &x,
                    [&](const learn::LmEpochRecord& r) { return r.validation_mse > target_mse; });
   const double ours_s = Seconds(t0);
-  std::printf("bodyspace LM: %.2f s, %d epochs, %d trials, validation %.3f mm\n", ours_s,
-              ours.epochs, ours.trials, std::sqrt(ours.history.back().validation_mse) * to_mm);
+  const double ours_cpu_s = ProcessCpuSeconds() - cpu0;
+  std::printf(
+      "bodyspace LM (%s; %s damping, mu0 %g, Marquardt scaling): %.2f s, %d epochs, %d "
+      "trials, validation %.3f mm\n",
+      learn::DenseKernelsName().c_str(), g_flags.damping.c_str(), g_flags.mu0, ours_s, ours.epochs,
+      ours.trials, std::sqrt(ours.history.back().validation_mse) * to_mm);
+  // Epoch 1's "other" includes the initial training and validation errors.
+  std::printf("  per epoch (the time between two epoch records):\n");
+  double previous_s = 0;
+  for (const learn::LmEpochRecord& r : ours.history) {
+    std::printf(
+        "    epoch %2d: %.3f s = linearize %.3f + factorize %.3f + evaluate %.3f + other %.3f; "
+        "%d trials, validation %.2f mm\n",
+        r.epoch, r.elapsed_s - previous_s, r.linearize_s, r.factorize_s, r.evaluate_s,
+        r.elapsed_s - previous_s - r.linearize_s - r.factorize_s - r.evaluate_s, r.trials,
+        std::sqrt(r.validation_mse) * to_mm);
+    previous_s = r.elapsed_s;
+  }
+  std::printf("  CPU %.2f s (CPU / (wall x %d threads) %.2f; %s)\n", ours_cpu_s, threads,
+              ours_cpu_s / (ours_s * threads), Load().c_str());
   // Ceres runs in its own process (bodyspace-bench-body-model-ceres, beside this binary): the
   // Debian library is built for generic x86-64, and linking it into code built with
   // -march=native mixes Eigen's 16- and 64-byte alignment assumptions (an ODR clash).
+  if (g_flags.skip_ceres) return;
   std::string helper = g_argv0;
   const size_t slash = helper.rfind('/');
   helper = (slash == std::string::npos ? std::string() : helper.substr(0, slash + 1)) +
            "bodyspace-bench-body-model-ceres";
   char command[1024];
-  std::snprintf(command, sizeof(command), "%s --samples=%d --threads=%d --target-mm=%g 2>&1",
-                helper.c_str(), g_flags.samples, threads, g_flags.ceres_target_mm);
+  std::snprintf(command, sizeof(command),
+                "%s --samples=%d --threads=%d --target-mm=%g --dense=%s --mu0=%g 2>&1",
+                helper.c_str(), g_flags.samples, threads, g_flags.ceres_target_mm,
+                g_flags.ceres_dense.c_str(), g_flags.mu0);
   FILE* pipe = popen(command, "r");
-  double ceres_s = -1;
+  double ceres_s = -1, ceres_cpu_s = -1;
   if (pipe) {
     char line[1024];
     while (std::fgets(line, sizeof(line), pipe)) {
       std::fputs(line, stdout);
       std::sscanf(line, "CERES_SECONDS %lf", &ceres_s);
+      std::sscanf(line, "CERES_CPU_SECONDS %lf", &ceres_cpu_s);
     }
     pclose(pipe);
   }
   if (ceres_s > 0) {
-    std::printf("RATIO Ceres / bodyspace time to %.2f mm = %.2f (floor >= 3)\n",
-                g_flags.ceres_target_mm, ceres_s / ours_s);
+    std::printf("RATIO Ceres / bodyspace time to %.2f mm = %.2f (floor >= 3; %s)\n",
+                g_flags.ceres_target_mm, ceres_s / ours_s, Load().c_str());
+    // Ceres forms J^T J and factorises on one thread, bodyspace on all of them: the CPU ratio is
+    // the work ratio, the wall ratio what a user waits.
+    if (ceres_cpu_s > 0) {
+      std::printf("  CPU time: Ceres %.2f s, bodyspace %.2f s -> ratio %.2f\n", ceres_cpu_s,
+                  ours_cpu_s, ceres_cpu_s / ours_cpu_s);
+    }
   } else {
     std::printf("no Ceres result (is libceres-dev installed and %s built?)\n", helper.c_str());
   }
@@ -253,19 +387,38 @@ int main(int argc, char** argv) {
       g_flags.threads = std::atoi(v);
     } else if (const char* v = value("--ceres-target-mm=")) {
       g_flags.ceres_target_mm = std::atof(v);
+    } else if (a == "--skip-ceres") {
+      g_flags.skip_ceres = true;
+    } else if (const char* v = value("--mu0=")) {
+      g_flags.mu0 = std::atof(v);
+    } else if (const char* v = value("--damping=")) {
+      g_flags.damping = v;
+    } else if (const char* v = value("--ceres-dense=")) {
+      g_flags.ceres_dense = v;
     } else if (const char* v = value("--accuracy-budget=")) {
       g_flags.accuracy_budget_s = std::atof(v);
+    } else if (const char* v = value("--block=")) {
+      g_flags.block_residuals = std::atoi(v);
+    } else if (const char* v = value("--outputs=")) {
+      g_flags.outputs = std::atoi(v);
+    } else if (const char* v = value("--syrk-repeats=")) {
+      g_flags.syrk_repeats = std::max(1, std::atoi(v));
     } else if (const char* v = value("--samples=")) {
       g_flags.samples = std::atoi(v);
     } else {
       rest.push_back(argv[i]);
     }
   }
-  const std::string& s = g_flags.section;
-  if (s == "all" || s == "epoch") EpochSection();
-  if (s == "all" || s == "ceres") CeresSection();
-  if (s == "all" || s == "accuracy") AccuracySection();
-  if (s == "all" || s == "micro") {
+  // --section takes one name or a comma-separated list ("epoch,ceres").
+  const std::string sections = "," + g_flags.section + ",";
+  auto wanted = [&](const char* name) {
+    return g_flags.section == "all" ||
+           sections.find("," + std::string(name) + ",") != std::string::npos;
+  };
+  if (wanted("epoch")) EpochSection();
+  if (wanted("ceres")) CeresSection();
+  if (wanted("accuracy")) AccuracySection();
+  if (wanted("micro")) {
     int n = static_cast<int>(rest.size());
     benchmark::Initialize(&n, rest.data());
     benchmark::RunSpecifiedBenchmarks();
