@@ -111,12 +111,15 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
                           : PlanAndVerifyEngineered(cell, scene, engineered);
   if (!v.verified) return v;  // the writer removes its staging directory
 
+  // The override the programs were timed with, whichever strategy planned them: the VAL3
+  // export and `bodyspace deploy` (from the manifest) must run them at that speed.
+  const double speed_override = neural ? options.planning.planner.timing.speed_override
+                                       : options.engineered.planner.cell.timing.speed_override;
   io::WriteProgram(writer.PathFor("program.json").string(), v.plan.program);
   io::WriteFileAtomic(writer.PathFor("report.json"), PlanReportJson(v).dump(2) + "\n");
   if (options.robot_programs) {
     io::Val3Options val3;
-    val3.speed_percent = 100.0 * (neural ? options.planning.planner.timing.speed_override
-                                         : options.engineered.planner.cell.timing.speed_override);
+    val3.speed_percent = 100.0 * speed_override;
     io::WriteVal3Applications(writer.PathFor("val3"), v.plan.program, val3);
     io::WriteRosTrajectories(writer.PathFor("ros"), v.plan.program);
   }
@@ -146,7 +149,7 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
                         {"threshold_m", options.planning.planner.motion.threshold},
                         {"detected_scene", detected},
                         {"detection_margin_m", detected ? options.detection_margin : 0.0},
-                        {"speed_override", options.planning.planner.timing.speed_override},
+                        {"speed_override", speed_override},
                         {"approach_height_m", options.planning.planner.approach_height}};
   m.metrics = {{"status", ToString(v.plan.status)},      {"insertions", v.plan.insertions},
                {"relocations", v.plan.relocations},      {"waits", v.plan.waits},
