@@ -8,6 +8,7 @@
 #include "io/manifest.h"
 #include "io/program.h"
 #include "io/val3_writer.h"
+#include "tests/io/program_fixture.h"
 #include "tests/io/test_dir.h"
 
 namespace bodyspace::io {
@@ -17,16 +18,7 @@ using ::testing::HasSubstr;
 
 // rx130b makes one move; tx90l waits for it.
 Program SmallProgram() {
-  Program p;
-  p.cell = "reference-cell";
-  p.scene_sha256 = std::string(64, 'b');
-  for (const char* name : {"rx130b", "tx90l"}) {
-    ArmProgram a;
-    a.name = name;
-    a.joint_names = {"j1", "j2", "j3", "j4", "j5", "j6"};
-    a.home << 0.1, 0.2, 0.3, 0.0, 1.2, -0.5;
-    p.arms.push_back(a);
-  }
+  Program p = bodyspace::testing::TwoArmsAtHome('b');
   ProgramStep move;
   move.index = 0;
   move.type = StepType::kMove;

@@ -7,6 +7,7 @@
 #include "io/error.h"
 #include "io/ros_trajectory_writer.h"
 #include "io/val3_writer.h"
+#include "tests/io/program_fixture.h"
 #include "tests/io/test_dir.h"
 
 namespace bodyspace::io {
@@ -15,16 +16,7 @@ using ::testing::HasSubstr;
 
 // Two arms: "rx130b" moves, grasps, releases; "tx90l" waits for its release, then moves.
 Program TwoArmProgram() {
-  Program p;
-  p.cell = "reference-cell";
-  p.scene_sha256 = std::string(64, 'a');
-  for (const char* name : {"rx130b", "tx90l"}) {
-    ArmProgram a;
-    a.name = name;
-    a.joint_names = {"j1", "j2", "j3", "j4", "j5", "j6"};
-    a.home << 0.1, 0.2, 0.3, 0.0, 1.2, -0.5;
-    p.arms.push_back(a);
-  }
+  Program p = bodyspace::testing::TwoArmsAtHome('a');
   ArmProgram& rx = p.arms[0];
   ProgramStep move;
   move.index = 0;
