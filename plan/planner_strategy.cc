@@ -21,20 +21,7 @@ PlanStrategy PlanStrategyFromString(const std::string& name) {
 }
 
 bool EngineeredVerifiedOptions::IsValid(std::string* error) const {
-  std::string nested;
-  if (!planner.IsValid(&nested)) {
-    if (error != nullptr) *error = "planner." + nested;
-    return false;
-  }
-  if (!sim.IsValid(&nested)) {
-    if (error != nullptr) *error = "sim." + nested;
-    return false;
-  }
-  if (max_attempts < 1) {
-    if (error != nullptr) *error = "max_attempts: must be >= 1";
-    return false;
-  }
-  return true;
+  return CheckVerificationOptions(planner, sim, max_attempts, error);
 }
 
 VerifiedPlan PlanAndVerifyEngineered(const hw::Cell& cell, const io::Scene& scene,

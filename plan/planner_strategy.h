@@ -24,11 +24,7 @@ PlanStrategy PlanStrategyFromString(const std::string& name);
 // violation lies in, until a program passes or nothing is left to try.
 struct EngineeredVerifiedOptions {
   EngineeredPlannerOptions planner;
-  hw::SimOptions sim = [] {
-    hw::SimOptions o;
-    o.record_traces = false;
-    return o;
-  }();
+  hw::SimOptions sim = VerificationSimOptions();
   int max_attempts = 16;
 
   bool IsValid(std::string* error) const;

@@ -6,20 +6,7 @@
 namespace bodyspace::plan {
 
 bool VerifiedPlanningOptions::IsValid(std::string* error) const {
-  std::string nested;
-  if (!planner.IsValid(&nested)) {
-    if (error != nullptr) *error = "planner." + nested;
-    return false;
-  }
-  if (!sim.IsValid(&nested)) {
-    if (error != nullptr) *error = "sim." + nested;
-    return false;
-  }
-  if (max_attempts < 1) {
-    if (error != nullptr) *error = "max_attempts: must be >= 1";
-    return false;
-  }
-  return true;
+  return CheckVerificationOptions(planner, sim, max_attempts, error);
 }
 
 std::string VerifiedPlan::BriefReport() const {

@@ -15,13 +15,36 @@ namespace bodyspace::plan {
 // models); when it fails the planner re-plans more conservatively, first with every sub-task
 // serialised, then without the sub-task the simulator's first violation lies in, until a
 // program passes or nothing is left to try.
+// The simulator as the verification loop runs it: a verdict, no traces.
+inline hw::SimOptions VerificationSimOptions() {
+  hw::SimOptions o;
+  o.record_traces = false;
+  return o;
+}
+
+// What every strategy's verified-planning options check: the planner's own options, the
+// simulator's and the attempt bound; `error` names the first field that is wrong.
+template <class PlannerOptions>
+bool CheckVerificationOptions(const PlannerOptions& planner, const hw::SimOptions& sim,
+                              int max_attempts, std::string* error) {
+  std::string nested;
+  const char* field = nullptr;
+  if (!planner.IsValid(&nested)) {
+    field = "planner.";
+  } else if (!sim.IsValid(&nested)) {
+    field = "sim.";
+  } else if (max_attempts < 1) {
+    field = "";
+    nested = "max_attempts: must be >= 1";
+  }
+  if (field == nullptr) return true;
+  if (error != nullptr) *error = field + nested;
+  return false;
+}
+
 struct VerifiedPlanningOptions {
   AssemblyPlannerOptions planner;
-  hw::SimOptions sim = [] {
-    hw::SimOptions o;
-    o.record_traces = false;
-    return o;
-  }();
+  hw::SimOptions sim = VerificationSimOptions();
   int max_attempts = 16;  // plans tried, the first included
 
   bool IsValid(std::string* error) const;
