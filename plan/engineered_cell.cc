@@ -8,6 +8,7 @@
 #include "hw/reachability.h"
 #include "hw/world.h"
 #include "io/error.h"
+#include "plan/jaw_clearance.h"
 #include "plan/jaw_sensor.h"
 
 namespace bodyspace::plan {
@@ -19,9 +20,6 @@ std::string PointKey(int a, const Eigen::Vector3d& p, double yaw) {
       << std::lround(p.z() * 1e5) << ":" << std::lround(yaw * 1e4);
   return key.str();
 }
-
-constexpr double kFingerOffset = 0.025;  // m, PG70 finger centres from the TCP along the jaws
-constexpr double kFingerRadius = 0.012;  // m
 
 }  // namespace
 
@@ -300,31 +298,17 @@ void EngineeredCell::ChooseHandover(const io::Scene& scene) {
 double EngineeredCell::BestJawYaw(const Eigen::Vector3d& p, const io::Scene& scene,
                                   const std::string& skip) const {
   const io::Catalogue& catalogue = cell_.catalogue();
-  double best_yaw = 0.0, best = -std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 12; ++k) {
-    const double yaw = k * M_PI / 12;
-    const Eigen::Vector2d d(std::cos(yaw), std::sin(yaw));
-    double worst = std::numeric_limits<double>::infinity();
-    for (double side : {-1.0, 1.0}) {
-      const Eigen::Vector2d f = p.head<2>() + side * kFingerOffset * d;
-      for (const io::SceneObject& o : scene.objects) {
-        if (o.id == skip) continue;
-        const io::ObjectKind& kind = catalogue.Get(o.kind);
-        if (!kind.IsStand()) {
-          worst = std::min(worst, (f - o.position.head<2>()).norm() - 0.5 * kind.diameter);
-          continue;
-        }
-        const Eigen::Vector2d rel = f - o.position.head<2>();
-        const double c = std::cos(o.yaw), s = std::sin(o.yaw);
-        const Eigen::Vector2d local(c * rel.x() + s * rel.y(), -s * rel.x() + c * rel.y());
-        const Eigen::Vector2d out(std::max(0.0, std::abs(local.x()) - 0.5 * kind.length),
-                                  std::max(0.0, std::abs(local.y()) - 0.5 * kind.width));
-        worst = std::min(worst, out.norm());
-      }
+  JawObstacles obstacles;
+  for (const io::SceneObject& o : scene.objects) {
+    if (o.id == skip) continue;
+    const io::ObjectKind& kind = catalogue.Get(o.kind);
+    if (kind.IsStand()) {
+      obstacles.boxes.push_back({o.position.head<2>(), o.yaw, kind.length, kind.width});
+    } else {
+      obstacles.discs.push_back({o.position.head<2>(), 0.5 * kind.diameter});
     }
-    if (worst > best + 1e-9) best = worst, best_yaw = yaw;
   }
-  return best_yaw;
+  return plan::BestJawYaw(p.head<2>(), obstacles);
 }
 
 double EngineeredCell::J6ForJawYaw(int a, const hw::Joints& q, double yaw) const {

@@ -9,6 +9,7 @@
 #include "hw/world.h"
 #include "io/error.h"
 #include "learn/space_objects.h"
+#include "plan/jaw_clearance.h"
 
 namespace bodyspace::plan {
 namespace {
@@ -576,47 +577,25 @@ class Session {
   // stands (but the one of `hole`, which the fingers stay above). Fingers: discs of the PG70
   // finger radius at +-25 mm along the jaw travel (the cell's gripper model).
   double BestJawYaw(const Eigen::Vector3d& p, const Part* part, int hole) const {
-    constexpr double kFingerOffset = 0.025, kFingerRadius = 0.012;
-    struct Disc {
-      Eigen::Vector2d c;
-      double r;
-    };
-    std::vector<Disc> discs;
+    JawObstacles obstacles;
     for (const Part& q : parts_) {
       if (&q == part || !q.on_tray) continue;
-      discs.push_back({q.position.head<2>(), 0.5 * q.kind->diameter});
+      obstacles.discs.push_back({q.position.head<2>(), 0.5 * q.kind->diameter});
     }
     for (int h = 0; h < static_cast<int>(holes_.size()); ++h) {
       if (h == hole || !holes_[h].taken) continue;
-      discs.push_back({holes_[h].geometry.top.head<2>(), 0.5 * holes_[h].geometry.diameter});
+      obstacles.discs.push_back(
+          {holes_[h].geometry.top.head<2>(), 0.5 * holes_[h].geometry.diameter});
     }
     const int own_stand = hole >= 0 ? holes_[hole].stand : -1;
     const io::Catalogue& catalogue = space_.cell().catalogue();
-    double best_yaw = 0.0, best = -std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 12; ++k) {
-      const double yaw = k * M_PI / 12;
-      const Eigen::Vector2d d(std::cos(yaw), std::sin(yaw));
-      double worst = std::numeric_limits<double>::infinity();
-      for (double side : {-1.0, 1.0}) {
-        const Eigen::Vector2d f = p.head<2>() + side * kFingerOffset * d;
-        for (const Disc& disc : discs) worst = std::min(worst, (f - disc.c).norm() - disc.r);
-        for (int s = 0; s < static_cast<int>(stands_.size()); ++s) {
-          if (s == own_stand) continue;
-          const io::SceneObject* o = problem_.scene.Find(stands_[s].id);
-          const io::ObjectKind& kind = catalogue.Get(o->kind);
-          // Distance from the finger to the stand's box on the tray.
-          const Eigen::Vector2d rel = f - o->position.head<2>();
-          const double c = std::cos(o->yaw), sn = std::sin(o->yaw);
-          const Eigen::Vector2d local(c * rel.x() + sn * rel.y(), -sn * rel.x() + c * rel.y());
-          const Eigen::Vector2d out(std::max(0.0, std::abs(local.x()) - 0.5 * kind.length),
-                                    std::max(0.0, std::abs(local.y()) - 0.5 * kind.width));
-          worst = std::min(worst, out.norm());
-        }
-      }
-      worst -= kFingerRadius;
-      if (worst > best + 1e-9) best = worst, best_yaw = yaw;
+    for (int s = 0; s < static_cast<int>(stands_.size()); ++s) {
+      if (s == own_stand) continue;
+      const io::SceneObject* o = problem_.scene.Find(stands_[s].id);
+      const io::ObjectKind& kind = catalogue.Get(o->kind);
+      obstacles.boxes.push_back({o->position.head<2>(), o->yaw, kind.length, kind.width});
     }
-    return best_yaw;
+    return plan::BestJawYaw(p.head<2>(), obstacles);
   }
 
   // j6 at `q` for the jaws to open along `yaw` (mod pi: the jaws are symmetric), the smallest

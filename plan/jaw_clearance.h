@@ -1,0 +1,34 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace bodyspace::plan {
+
+// The cell's PG70 fingers seen from above: discs of this radius (m) centred this far (m) from
+// the TCP along the jaw travel, on either side.
+inline constexpr double kFingerOffset = 0.025;
+inline constexpr double kFingerRadius = 0.012;
+
+// What the fingers must clear around a grasp or release point, seen from above: discs (fuses
+// standing on the tray or in holes) and boxes turned by their yaw about world z (stands).
+struct JawObstacles {
+  struct Disc {
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // world xy, m
+    double radius = 0.0;                               // m
+  };
+  struct Box {
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // world xy, m
+    double yaw = 0.0;                                  // rad
+    double length = 0.0, width = 0.0;                  // m, along the box's x and y
+  };
+  std::vector<Disc> discs;
+  std::vector<Box> boxes;
+};
+
+// The jaw direction (yaw about world z, rad, in [0, pi): the jaws are symmetric) at `p`, in
+// 15 deg steps, that keeps the fingers farthest from every obstacle; the neural and the
+// engineered planner turn j6 to it. 0 when there are no obstacles.
+double BestJawYaw(const Eigen::Vector2d& p, const JawObstacles& obstacles);
+
+}  // namespace bodyspace::plan
