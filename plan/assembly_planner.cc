@@ -53,6 +53,18 @@ const char* ToString(PlanStatus status) {
   return "unknown";
 }
 
+void PlanResult::CountSubTasks() {
+  insertions = relocations = waits = 0;
+  wait_time = 0.0;
+  for (const SubTask& s : sub_tasks) {
+    ++(s.relocation ? relocations : insertions);
+    if (!s.waited_for.empty()) {
+      ++waits;
+      wait_time += s.waited;
+    }
+  }
+}
+
 std::string PlanResult::BriefReport() const {
   std::ostringstream s;
   s.precision(3);

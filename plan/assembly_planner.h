@@ -143,6 +143,8 @@ struct PlanResult {
     return status == PlanStatus::kComplete || status == PlanStatus::kPartial ||
            status == PlanStatus::kNothingToDo;
   }
+  // insertions, relocations, waits and wait_time from sub_tasks (every planner's last step).
+  void CountSubTasks();
   std::string BriefReport() const;
   std::string FullReport() const;
 };

@@ -114,17 +114,9 @@ PlanResult ScheduleToPlan(EngineeredCell& cell, const io::Scene& scene,
     }
     s.t_end = builder.Now(name);
     s.last_step = static_cast<int>(builder.ArmSteps(name).steps.size()) - 1;
-    if (drop) {
-      ++result.relocations;
-    } else {
-      ++result.insertions;
-    }
-    if (!s.waited_for.empty()) {
-      ++result.waits;
-      result.wait_time += s.waited;
-    }
     result.sub_tasks.push_back(std::move(s));
   }
+  result.CountSubTasks();
   result.program = builder.Build();
   result.makespan = result.program.Makespan();
   return result;

@@ -217,17 +217,7 @@ class Session {
     for (const Part& p : parts_) {
       if (!p.placed) result.unplaced.push_back({p.id, WhyNot(p)});
     }
-    for (const SubTask& s : result.sub_tasks) {
-      if (s.relocation) {
-        ++result.relocations;
-      } else {
-        ++result.insertions;
-      }
-      if (!s.waited_for.empty()) {
-        ++result.waits;
-        result.wait_time += s.waited;
-      }
-    }
+    result.CountSubTasks();
     result.makespan = result.program.Makespan();
     result.reaches = reaches_;
     bool free_hole = false;
