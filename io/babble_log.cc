@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "io/atomic_file.h"
+#include "io/csv_row.h"
 #include "io/error.h"
 
 namespace bodyspace::io {
@@ -23,51 +24,33 @@ namespace {
 
 constexpr int kColumns = 13;
 
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  return s;
-}
-
 }  // namespace
 
 BabbleLog ReadBabbleLog(std::istream& in, const std::string& source,
                         const std::optional<JointBounds>& bounds) {
   std::string line;
   if (!std::getline(in, line)) throw Error(source + ": empty file, expected a babbling log header");
-  if (Trim(line) != kBabbleColumns) {
+  if (TrimField(line) != kBabbleColumns) {
     throw Error(source + ":1: header must be exactly \"" + std::string(kBabbleColumns) +
-                "\", got \"" + std::string(Trim(line)) + "\"");
+                "\", got \"" + std::string(TrimField(line)) + "\"");
   }
   std::vector<double> values;
   values.reserve(1 << 16);
   int line_no = 1;
   double last_t = -INFINITY;
-  static const char* kNames[kColumns] = {"t",     "q1",    "q2",    "q3",       "q4",
-                                         "q5",    "q6",    "tcp_x", "tcp_y",    "tcp_z",
+  static const char* kNames[kColumns] = {"t",        "q1",       "q2",      "q3",    "q4",
+                                         "q5",       "q6",       "tcp_x",   "tcp_y", "tcp_z",
                                          "flange_x", "flange_y", "flange_z"};
+  CsvNumbers row;
   while (std::getline(in, line)) {
     ++line_no;
-    std::string_view rest = Trim(line);
+    std::string_view rest = TrimField(line);
     if (rest.empty()) continue;
     const std::string where = source + ":" + std::to_string(line_no);
+    ParseCsvNumbers(rest, kNames, where, &row);
     for (int c = 0; c < kColumns; ++c) {
-      const auto comma = rest.find(',');
-      if (c < kColumns - 1 && comma == std::string_view::npos) {
-        throw Error(where + ": expected " + std::to_string(kColumns) + " columns, got " +
-                    std::to_string(c + 1));
-      }
-      std::string_view field = Trim(c < kColumns - 1 ? rest.substr(0, comma) : rest);
-      if (c == kColumns - 1 && field.find(',') != std::string_view::npos) {
-        throw Error(where + ": more than " + std::to_string(kColumns) + " columns");
-      }
-      double v = 0.0;
-      const auto [ptr, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
-      if (ec != std::errc() || ptr != field.data() + field.size()) {
-        throw Error(where + ": column " + kNames[c] + ": \"" + std::string(field) +
-                    "\" is not a number");
-      }
-      if (!std::isfinite(v)) throw Error(where + ": column " + kNames[c] + " is NaN or infinite");
+      const double v = row.values[c];
+      const std::string_view field = row.fields[c];
       if (c >= 1 && c <= 6) {
         if (std::abs(v) > 2 * M_PI) {
           throw Error(where + ": " + kNames[c] + " = " + std::string(field) +
@@ -88,7 +71,6 @@ BabbleLog ReadBabbleLog(std::istream& in, const std::string& source,
         last_t = v;
       }
       values.push_back(v);
-      if (c < kColumns - 1) rest = rest.substr(comma + 1);
     }
   }
   if (in.bad()) throw Error(source + ": read error");

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "io/atomic_file.h"
+#include "io/csv_row.h"
 #include "io/error.h"
 
 namespace bodyspace::io {
@@ -22,17 +23,9 @@ std::string Where(const std::string& source, int line) {
   return source + ":" + std::to_string(line);
 }
 
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) {
-    s.remove_suffix(1);
-  }
-  return s;
-}
-
 // Strict number parsing: the whole field must be a number.
 bool ParseDouble(std::string_view field, double* value) {
-  field = Trim(field);
+  field = TrimField(field);
   if (field.empty()) return false;
   if (field.front() == '+') field.remove_prefix(1);
   const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), *value);
@@ -40,7 +33,7 @@ bool ParseDouble(std::string_view field, double* value) {
 }
 
 bool ParseInt64(std::string_view field, std::int64_t* value) {
-  field = Trim(field);
+  field = TrimField(field);
   if (field.empty()) return false;
   const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), *value);
   return ec == std::errc() && end == field.data() + field.size();
@@ -107,7 +100,7 @@ Points3 ReadSpaceMapNodes(std::istream& in, const std::string& source) {
   bool have_header = false;
   while (std::getline(in, line)) {
     ++line_no;
-    const std::string_view t = Trim(line);
+    const std::string_view t = TrimField(line);
     if (t.empty()) continue;
     Require(t == "x,y,z", Where(source, line_no),
             "expected the header \"x,y,z\", got \"" + std::string(t) + "\"");
@@ -118,7 +111,7 @@ Points3 ReadSpaceMapNodes(std::istream& in, const std::string& source) {
   std::vector<Eigen::Vector3d> rows;
   while (std::getline(in, line)) {
     ++line_no;
-    const std::string_view t = Trim(line);
+    const std::string_view t = TrimField(line);
     if (t.empty()) continue;
     std::vector<std::string_view> fields;
     size_t start = 0;
@@ -139,7 +132,7 @@ Points3 ReadSpaceMapNodes(std::istream& in, const std::string& source) {
       Require(std::isfinite(p[c]), Where(source, line_no),
               std::string("field ") + kNames[c] + ": not finite");
       Require(std::abs(p[c]) <= kMaxCoordinate, Where(source, line_no),
-              std::string("field ") + kNames[c] + ": " + std::string(Trim(fields[c])) +
+              std::string("field ") + kNames[c] + ": " + std::string(TrimField(fields[c])) +
                   " m is more than 10 m from the origin (positions are in metres)");
     }
     rows.push_back(p);
@@ -179,7 +172,7 @@ std::vector<SpaceMapEdge> ReadSpaceMapEdges(std::istream& in, const std::string&
     const std::vector<std::string_view> banner = SplitWhitespace(line);
     Require(banner.size() == 5 && Lower(banner[0]) == "%%matrixmarket", Where(source, line_no),
             "expected the banner \"%%MatrixMarket matrix coordinate real symmetric\", got \"" +
-                std::string(Trim(line)) + "\"");
+                std::string(TrimField(line)) + "\"");
     Require(Lower(banner[1]) == "matrix" && Lower(banner[2]) == "coordinate",
             Where(source, line_no), "expected a sparse \"matrix coordinate\" file");
     const std::string field = Lower(banner[3]);
@@ -193,7 +186,7 @@ std::vector<SpaceMapEdge> ReadSpaceMapEdges(std::istream& in, const std::string&
   std::vector<std::string_view> size_fields;
   while (std::getline(in, line)) {
     ++line_no;
-    const std::string_view t = Trim(line);
+    const std::string_view t = TrimField(line);
     if (t.empty() || t.front() == '%') continue;
     size_fields = SplitWhitespace(t);
     break;
@@ -225,7 +218,7 @@ std::vector<SpaceMapEdge> ReadSpaceMapEdges(std::istream& in, const std::string&
   seen.reserve(static_cast<size_t>(entries) * 2);
   while (std::getline(in, line)) {
     ++line_no;
-    const std::string_view t = Trim(line);
+    const std::string_view t = TrimField(line);
     if (t.empty() || t.front() == '%') continue;
     const std::string where = Where(source, line_no);
     Require(static_cast<std::int64_t>(edges.size()) < entries, where,

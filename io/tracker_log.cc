@@ -7,56 +7,35 @@
 #include <vector>
 
 #include "io/atomic_file.h"
+#include "io/csv_row.h"
 #include "io/error.h"
 
 namespace bodyspace::io {
-
-namespace {
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == '\t'))
-    s.remove_suffix(1);
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  return s;
-}
-
-}  // namespace
 
 TrackerLog ReadTrackerLog(std::istream& in, const std::string& source) {
   std::string line;
   if (!std::getline(in, line))
     throw Error(source + ": empty file, expected the header \"" + std::string(kTrackerColumns) +
                 "\"");
-  if (Trim(line) != kTrackerColumns) {
+  if (TrimField(line) != kTrackerColumns) {
     throw Error(source + ":1: header must be exactly \"" + std::string(kTrackerColumns) +
-                "\" (t in s on the UNIX clock, x y z in m), got \"" + std::string(Trim(line)) +
+                "\" (t in s on the UNIX clock, x y z in m), got \"" + std::string(TrimField(line)) +
                 "\"");
   }
   static const char* kNames[4] = {"t", "x", "y", "z"};
   std::vector<double> values;
   int line_no = 1;
   double last_t = -INFINITY;
+  CsvNumbers row;
   while (std::getline(in, line)) {
     ++line_no;
-    std::string_view rest = Trim(line);
+    std::string_view rest = TrimField(line);
     if (rest.empty()) continue;
     const std::string where = source + ":" + std::to_string(line_no);
+    ParseCsvNumbers(rest, kNames, where, &row);
     for (int c = 0; c < 4; ++c) {
-      const auto comma = rest.find(',');
-      if (c < 3 && comma == std::string_view::npos) {
-        throw Error(where + ": expected 4 columns, got " + std::to_string(c + 1));
-      }
-      const std::string_view field = Trim(c < 3 ? rest.substr(0, comma) : rest);
-      if (c == 3 && field.find(',') != std::string_view::npos) {
-        throw Error(where + ": more than 4 columns");
-      }
-      double v = 0.0;
-      const auto [ptr, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
-      if (ec != std::errc() || ptr != field.data() + field.size()) {
-        throw Error(where + ": column " + kNames[c] + ": \"" + std::string(field) +
-                    "\" is not a number");
-      }
-      if (!std::isfinite(v)) throw Error(where + ": column " + kNames[c] + " is NaN or infinite");
+      const double v = row.values[c];
+      const std::string_view field = row.fields[c];
       if (c == 0) {
         if (v <= last_t) throw Error(where + ": time does not increase");
         last_t = v;
@@ -65,7 +44,6 @@ TrackerLog ReadTrackerLog(std::istream& in, const std::string& source) {
                     " more than 10 m from the origin (positions must be metres)");
       }
       values.push_back(v);
-      if (c < 3) rest = rest.substr(comma + 1);
     }
   }
   if (in.bad()) throw Error(source + ": read error");

@@ -1,0 +1,23 @@
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace bodyspace::io {
+
+// `s` without surrounding blanks and a trailing '\r' (files written on Windows).
+std::string_view TrimField(std::string_view s);
+
+// One row of a numeric CSV file: exactly names.size() comma-separated fields, each a whole,
+// finite number. Throws Error prefixed with `where` (file:line) naming the column otherwise.
+// `fields` keeps each field's text, for the caller's own range messages.
+struct CsvNumbers {
+  std::vector<double> values;
+  std::vector<std::string_view> fields;
+};
+void ParseCsvNumbers(std::string_view row, std::span<const char* const> names,
+                     const std::string& where, CsvNumbers* out);
+
+}  // namespace bodyspace::io
