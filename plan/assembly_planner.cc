@@ -65,6 +65,14 @@ void PlanResult::CountSubTasks() {
   }
 }
 
+void PlanResult::SetStatusFromOutcome(bool free_hole) {
+  if (unplaced.empty()) {
+    status = insertions > 0 ? PlanStatus::kComplete : PlanStatus::kNothingToDo;
+  } else {
+    status = insertions > 0 || free_hole ? PlanStatus::kPartial : PlanStatus::kNothingToDo;
+  }
+}
+
 std::string PlanResult::BriefReport() const {
   std::ostringstream s;
   s.precision(3);

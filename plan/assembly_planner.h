@@ -145,6 +145,9 @@ struct PlanResult {
   }
   // insertions, relocations, waits and wait_time from sub_tasks (every planner's last step).
   void CountSubTasks();
+  // status from what was done: complete when nothing is left, partial when something was
+  // inserted or a hole stays free (`free_hole`), otherwise nothing to do.
+  void SetStatusFromOutcome(bool free_hole);
   std::string BriefReport() const;
   std::string FullReport() const;
 };

@@ -332,12 +332,7 @@ PlanResult EngineeredPlanner::Solve(const AssemblyProblem& problem) {
   bool free_hole = false;
   for (int h = 0; h < static_cast<int>(cell.holes().size()); ++h)
     free_hole = free_hole || (!taken[h] && !cell.holes()[h].filled);
-  if (built.unplaced.empty()) {
-    built.status = built.insertions > 0 ? PlanStatus::kComplete : PlanStatus::kNothingToDo;
-  } else {
-    built.status =
-        built.insertions > 0 || free_hole ? PlanStatus::kPartial : PlanStatus::kNothingToDo;
-  }
+  built.SetStatusFromOutcome(free_hole);
   std::ostringstream m;
   m << "engineered: " << built.insertions << " insertions, " << built.relocations
     << " relocations, " << built.unplaced.size() << " parts left; " << cell.handover_message();

@@ -222,12 +222,7 @@ class Session {
     result.reaches = reaches_;
     bool free_hole = false;
     for (const Hole& h : holes_) free_hole = free_hole || !h.taken;
-    if (result.unplaced.empty()) {
-      result.status = result.insertions > 0 ? PlanStatus::kComplete : PlanStatus::kNothingToDo;
-    } else {
-      result.status =
-          result.insertions > 0 || free_hole ? PlanStatus::kPartial : PlanStatus::kNothingToDo;
-    }
+    result.SetStatusFromOutcome(free_hole);
     std::ostringstream m;
     m << result.insertions << " insertions, " << result.relocations << " relocations, "
       << result.unplaced.size() << " parts left";
