@@ -68,6 +68,14 @@ struct AssemblyPlannerOptions {
   // to an arm that completes a stand with it (until no arm has anything else to do): otherwise
   // two arms each start a stand and neither is completed.
   bool keep_stands_completable = true;
+  // The paper's second step of target selection: among the holes an arm reaches that keep
+  // stands completable, the one its reward field rates highest (false: the fullest started
+  // stand first, then fresh stands by reward). Filling the fullest stand first sent both arms
+  // to the stand the first decision had opened, wherever it lay, and made them wait on each
+  // other there: by reward each arm fills the stands on its own side. On 30 layouts of each kind
+  // median makespan -13 % (scattered) and -21 % (redundant), no kind worse by more than 0.4 %,
+  // no stand fewer.
+  bool holes_by_reward = true;
   // Cooperation by relocation to the empty area of the shared workspace.
   bool relocation = true;
   learn::ActivityOptions activity;

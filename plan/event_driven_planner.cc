@@ -684,6 +684,11 @@ class Session {
       const int size = static_cast<int>(stands_[s].holes.size());
       add(s, remaining - open_in_started >= size ? &out : fallback);
     }
+    if (options_.holes_by_reward) {
+      std::stable_sort(out.begin(), out.end(), [&](int x, int y) {
+        return reward.At(map, holes_[x].geometry.top) > reward.At(map, holes_[y].geometry.top);
+      });
+    }
     return out;
   }
 
