@@ -180,6 +180,41 @@ void SaveRewardPng(const std::vector<RewardCurve>& curves, const std::string& pa
   figure.SavePng(path);
 }
 
+void SaveRewardFieldsPng(const SpaceMap& map, const std::vector<RewardPanel>& panels,
+                         const std::string& title, const std::string& path) {
+  Require(!map.empty(), path, "no map to draw");
+  Require(!panels.empty(), path, "no reward field to draw");
+  double top = 0.0;
+  for (const RewardPanel& p : panels) {
+    Require(p.reward.size() == map.num_neurons(), path,
+            p.label + ": " + std::to_string(p.reward.size()) + " rewards for a map of " +
+                std::to_string(map.num_neurons()) + " neurons");
+    top = std::max(top, p.reward.values().maxCoeff());
+  }
+  // Sorted by reward so the highest neurons of a layered map are drawn last, on top.
+  std::vector<cv::Mat> images;
+  for (const RewardPanel& p : panels) {
+    io::Figure figure = TopView(map.Bounds(), (images.empty() ? title + ": " : "") + p.label, 420);
+    std::vector<int> order(map.num_neurons());
+    for (int i = 0; i < map.num_neurons(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return p.reward[a] < p.reward[b]; });
+    std::vector<double> x, y;
+    std::vector<io::Color> colors;
+    for (int i : order) {
+      x.push_back(map.weights()(i, 0));
+      y.push_back(map.weights()(i, 1));
+      colors.push_back(io::ScaleColor(top > 0.0 ? p.reward[i] / top : 0.0));
+    }
+    char label[96];
+    std::snprintf(label, sizeof(label), "reward / %.2e (one scale for all panels)", top);
+    figure.AddScatter(x, y, colors, label, 3);
+    images.push_back(figure.Render());
+  }
+  cv::Mat image;
+  cv::hconcat(images, image);
+  WritePng(image, path);
+}
+
 void SaveValueFieldPng(const ValueField& field, const Eigen::VectorXd& values,
                        const ViaPointPath* path, const std::string& title,
                        const std::string& file) {

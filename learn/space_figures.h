@@ -39,6 +39,16 @@ struct RewardCurve {
 };
 void SaveRewardPng(const std::vector<RewardCurve>& curves, const std::string& path);
 
+// Reward fields over one map side by side in top view (the paper's Fig. 4 for fields that are
+// not a function of y alone, e.g. the default and a learnt one): neurons coloured on one scale
+// shared by the panels, reward relative to the largest of all panels.
+struct RewardPanel {
+  std::string label;
+  RewardField reward;
+};
+void SaveRewardFieldsPng(const SpaceMap& map, const std::vector<RewardPanel>& panels,
+                         const std::string& title, const std::string& path);
+
 // A value field in top view: neurons coloured by value (log scale), occupied ones black,
 // and a via-point path when given (may be null).
 void SaveValueFieldPng(const ValueField& field, const Eigen::VectorXd& values,
