@@ -2,6 +2,8 @@
 // and checked by the cell simulator.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "datasets/scene_generator.h"
 #include "hw/sim.h"
 #include "plan/verified_planning.h"
@@ -168,6 +170,11 @@ TEST(Scenario, RedundantNeverOpensAStandTheRestCannotComplete) {
     VerifiedPlanningOptions o;
     const VerifiedPlan v = PlanAndVerify(f.space, scene, o);
     ASSERT_TRUE(v.verified) << v.BriefReport();
+    // Holes by reward keep each arm at its own stands, which hides what the rule prevents;
+    // filling the fullest stand first shows it.
+    o.planner.holes_by_reward = false;
+    const VerifiedPlan fullest = PlanAndVerify(f.space, scene, o);
+    ASSERT_TRUE(fullest.verified) << fullest.BriefReport();
     o.planner.keep_stands_completable = false;
     const VerifiedPlan without = PlanAndVerify(f.space, scene, o);
     ASSERT_TRUE(without.verified) << without.BriefReport();
@@ -179,6 +186,8 @@ TEST(Scenario, RedundantNeverOpensAStandTheRestCannotComplete) {
     if (r.parts_inserted < 6) continue;  // the small test models leave a fuse out of reach
     ++layouts;
     spoilt += r.assemblies_completed < 2;
+    spoilt += fullest.verification.report.parts_inserted == 6 &&
+              fullest.verification.report.assemblies_completed < 2;
     spoilt_without += without.verification.report.parts_inserted == 6 &&
                       without.verification.report.assemblies_completed < 2;
   }
@@ -186,6 +195,35 @@ TEST(Scenario, RedundantNeverOpensAStandTheRestCannotComplete) {
   EXPECT_EQ(spoilt, 0);
   // The rule is what makes the difference on some of these layouts.
   EXPECT_GE(spoilt_without, 1);
+}
+
+// The second step of target selection: each arm fills the holes its reward field rates highest
+// (its own side's stands) instead of the fullest started stand, which drew both arms to the
+// stand the first decision had opened and made them wait on each other there.
+TEST(Scenario, HolesByRewardKeepTheArmsOnTheirSidesAndShortenTheMakespan) {
+  const auto& f = Reference();
+  std::vector<double> by_reward, fullest_first;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const io::Scene scene = Layout(f.cell, datasets::LayoutKind::kRedundant, seed);
+    VerifiedPlanningOptions o;
+    const VerifiedPlan v = PlanAndVerify(f.space, scene, o);
+    ASSERT_TRUE(v.verified) << v.BriefReport();
+    o.planner.holes_by_reward = false;
+    const VerifiedPlan old = PlanAndVerify(f.space, scene, o);
+    ASSERT_TRUE(old.verified) << old.BriefReport();
+    EXPECT_GE(v.verification.report.assemblies_completed,
+              old.verification.report.assemblies_completed)
+        << "seed " << seed;
+    by_reward.push_back(v.verification.report.makespan);
+    fullest_first.push_back(old.verification.report.makespan);
+  }
+  std::sort(by_reward.begin(), by_reward.end());
+  std::sort(fullest_first.begin(), fullest_first.end());
+  const double median = 0.5 * (by_reward[2] + by_reward[3]);
+  const double median_old = 0.5 * (fullest_first[2] + fullest_first[3]);
+  std::cerr << "median makespan by reward " << median << " s, fullest stand first " << median_old
+            << " s\n";
+  EXPECT_LT(median, 0.95 * median_old);
 }
 
 // The motion model: transits as joint-space lines between the approach configurations and
