@@ -9,12 +9,11 @@
 
 #include "io/artifact_store.h"
 #include "io/atomic_file.h"
+#include "io/code_version.h"  // generated in the build tree
 #include "io/error.h"
 #include "io/json_fields.h"
 #include "io/sha256.h"
 #include "io/stage.h"
-
-#include "io/code_version.h"  // generated in the build tree
 
 namespace bodyspace::io {
 namespace fs = std::filesystem;
@@ -68,7 +67,8 @@ Manifest Manifest::FromJson(const json& j, const std::string& source) {
       file.Fail("name", "must be a relative path inside the artifact");
     }
     const json& bytes = file.raw().at("bytes");
-    if (!bytes.is_number_unsigned() && !(bytes.is_number_integer() && bytes.get<long long>() >= 0)) {
+    if (!bytes.is_number_unsigned() &&
+        !(bytes.is_number_integer() && bytes.get<long long>() >= 0)) {
       file.Fail("bytes", "expected a non-negative integer");
     }
     mf.bytes = bytes.get<std::uint64_t>();
@@ -101,6 +101,16 @@ ManifestInput DescribeInput(const std::string& role, const fs::path& path) {
   }
   if (!fs::exists(path, ec)) throw Error(path.string() + ": no such file");
   return {role, abs.string(), Sha256OfFile(path)};
+}
+
+std::string ArtifactManifestSha256(const fs::path& artifact_dir) {
+  std::error_code ec;
+  // DescribeInput hashes a plain file itself; only a directory has a manifest to hash.
+  if (!fs::is_directory(artifact_dir, ec)) {
+    throw Error(artifact_dir.string() +
+                ": not an artifact directory (does not exist or is a file)");
+  }
+  return DescribeInput("artifact", artifact_dir).sha256;
 }
 
 Manifest ReadAndVerifyArtifact(const fs::path& dir, const std::string& expected_kind) {

@@ -50,6 +50,10 @@ std::string CodeVersion();
 
 // Hash record of an input path (file or artifact directory).
 ManifestInput DescribeInput(const std::string& role, const std::filesystem::path& path);
+// The SHA-256 of DIR/manifest.json, the digest DescribeInput records for an artifact input: it
+// names one version of the artifact (its files' hashes are in the manifest). Throws Error when
+// `artifact_dir` is not an artifact directory.
+std::string ArtifactManifestSha256(const std::filesystem::path& artifact_dir);
 
 // Reads DIR/manifest.json, checks the format tag, that kind == expected_kind (when not empty),
 // and that every listed file exists with the recorded size and SHA-256. Throws Error naming
