@@ -1,9 +1,69 @@
 #include "plan/arm_models.h"
 
 #include "io/error.h"
+#include "io/manifest.h"
+#include "io/reward_field_format.h"
 #include "learn/space_stage.h"
 
 namespace bodyspace::plan {
+
+const char* ToString(RewardSource source) {
+  switch (source) {
+    case RewardSource::kDefault:
+      return "default";
+    case RewardSource::kLearnt:
+      return "learnt";
+  }
+  return "unknown";
+}
+
+RewardSource RewardSourceFromString(const std::string& name) {
+  if (name == "default") return RewardSource::kDefault;
+  if (name == "learnt") return RewardSource::kLearnt;
+  throw Error("unknown reward source '" + name + "' (known: default, learnt)");
+}
+
+learn::RewardField LoadLearntReward(const std::string& arm, const std::filesystem::path& arm_dir,
+                                    const learn::SpaceMap& map) {
+  const std::filesystem::path dir = arm_dir / "reward";
+  const std::filesystem::path space = arm_dir / "space";
+  const std::string again = "; run `bodyspace learn-reward` again";
+  std::error_code ec;
+  if (!std::filesystem::exists(dir, ec)) {
+    throw Error("arm " + arm + ": no learnt reward field at " + dir.string() +
+                " (learn one with `bodyspace learn-reward`)");
+  }
+  io::Manifest manifest;
+  Eigen::VectorXd values;
+  try {
+    values = io::ReadRewardFieldArtifact(dir, &manifest);
+  } catch (const Error& e) {
+    throw Error("arm " + arm + ": reward field " + dir.string() + ": " + e.what() +
+                " (learn it again with `bodyspace learn-reward`)");
+  }
+  // A field is a value per neuron of one map: on another map its rows reward other places,
+  // even when the counts happen to agree, hence the digest as well as the count.
+  if (values.size() != map.num_neurons()) {
+    throw Error("arm " + arm + ": reward field " + dir.string() + " has " +
+                std::to_string(values.size()) + " neurons but the space map " + space.string() +
+                " has " + std::to_string(map.num_neurons()) + ": it was learnt on another map" +
+                again);
+  }
+  const nlohmann::json& metrics = manifest.metrics;
+  const char* key = "space_map_manifest_sha256";
+  if (!metrics.contains(key) || !metrics[key].is_string()) {
+    throw Error("arm " + arm + ": reward field " + dir.string() + ": metrics." + key +
+                " missing, so nothing says which space map it was learnt on" + again);
+  }
+  const std::string recorded = metrics[key].get<std::string>();
+  const std::string current = io::ArtifactManifestSha256(space);
+  if (recorded != current) {
+    throw Error("arm " + arm + ": reward field " + dir.string() +
+                " was learnt on another map: it records space map manifest " + recorded + " but " +
+                (space / io::kManifestFileName).string() + " is " + current + again);
+  }
+  return learn::RewardField(std::move(values));
+}
 
 ArmModels MakeArmModels(const hw::Arm& arm, learn::BodyModel body, learn::SpaceMap map,
                         const learn::RewardOptions& reward) {
@@ -17,7 +77,7 @@ ArmModels MakeArmModels(const hw::Arm& arm, learn::BodyModel body, learn::SpaceM
 }
 
 std::vector<ArmModels> LoadArmModels(const hw::Cell& cell, const std::filesystem::path& models_dir,
-                                     const learn::RewardOptions& reward) {
+                                     const learn::RewardOptions& reward, RewardSource source) {
   std::vector<ArmModels> models;
   for (const hw::Arm& arm : cell.arms()) {
     const std::filesystem::path dir = models_dir / arm.name();
@@ -39,7 +99,9 @@ std::vector<ArmModels> LoadArmModels(const hw::Cell& cell, const std::filesystem
       throw Error("arm " + arm.name() + ": " + (dir / "body").string() + " is the body model of " +
                   body.arm());
     }
-    models.push_back(MakeArmModels(arm, std::move(body), std::move(map), reward));
+    ArmModels m = MakeArmModels(arm, std::move(body), std::move(map), reward);
+    if (source == RewardSource::kLearnt) m.reward = LoadLearntReward(arm.name(), dir, m.map);
+    models.push_back(std::move(m));
   }
   return models;
 }

@@ -24,15 +24,31 @@ struct ArmModels {
   learn::RewardField reward;
 };
 
+// Where an arm's reward field comes from: the paper's formula over its map
+// (learn::RewardField::Default) or a field learnt on that map (`bodyspace learn-reward`).
+enum class RewardSource { kDefault, kLearnt };
+const char* ToString(RewardSource source);
+// "default" or "learnt"; throws Error naming the known ones otherwise.
+RewardSource RewardSourceFromString(const std::string& name);
+
 // The paper's default reward field for `arm` standing where the cell places it.
 ArmModels MakeArmModels(const hw::Arm& arm, learn::BodyModel body, learn::SpaceMap map,
                         const learn::RewardOptions& reward = {});
 
+// The learnt reward field ARM_DIR/reward (a reward-field artifact) of `arm`, checked against the
+// space map ARM_DIR/space it must have been learnt on (`map`, already loaded from there): the
+// same neuron count and the digest of that map artifact's manifest. Throws Error naming the arm
+// and the paths when the field is missing, broken or learnt on another map.
+learn::RewardField LoadLearntReward(const std::string& arm, const std::filesystem::path& arm_dir,
+                                    const learn::SpaceMap& map);
+
 // Loads MODELS_DIR/<arm>/body (a body-model artifact) and MODELS_DIR/<arm>/space (a space-map
-// artifact) for every arm of the cell, in the cell's order. Throws Error naming the missing or
-// broken artifact and the arm.
+// artifact) for every arm of the cell, in the cell's order; with RewardSource::kLearnt also
+// MODELS_DIR/<arm>/reward (LoadLearntReward), otherwise the default field with `reward`.
+// Throws Error naming the missing or broken artifact and the arm.
 std::vector<ArmModels> LoadArmModels(const hw::Cell& cell, const std::filesystem::path& models_dir,
-                                     const learn::RewardOptions& reward = {});
+                                     const learn::RewardOptions& reward = {},
+                                     RewardSource source = RewardSource::kDefault);
 
 // The cell as the planner sees it: every arm's learnt models and its tool sensor (the camera
 // feedback that closes PMP's loop; in simulation hw's kinematics stand in for it, see

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   plan::PlanStageOptions o;
   bool no_figures = false, no_robot_programs = false, verbose = false, serial = false;
   std::string strategy = "neural";
+  std::string reward = "default";
   return io::StageMain(
       argc, argv, "plan",
       "plan every arm's pick-and-insert sub-tasks on the learnt models, verify, write programs",
@@ -23,6 +24,11 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--models", o.models_dir,
                        "MODELS_DIR with <arm>/body and <arm>/space (required for neural)");
+        app.add_option("--reward", reward,
+                       "reward field: default (the paper's y-distance formula) or learnt "
+                       "(MODELS_DIR/<arm>/reward from `bodyspace learn-reward`)")
+            ->check(CLI::IsMember({"default", "learnt"}))
+            ->capture_default_str();
         app.add_option("--scene", o.scene_path, "scene file (bodyspace.scene/1), e.g. detected")
             ->required();
         app.add_option("--out", o.out_dir, "plan directory to create")->required();
@@ -46,6 +52,7 @@ int main(int argc, char** argv) {
           o.robot_programs = !no_robot_programs;
           o.planning.planner.serialise_all = serial;
           o.strategy = plan::PlanStrategyFromString(strategy);
+          o.reward = plan::RewardSourceFromString(reward);
           o.engineered.planner.cell.timing.speed_override =
               o.planning.planner.timing.speed_override;
           o.engineered.planner.cell.mutex_whole_cycle = serial;

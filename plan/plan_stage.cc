@@ -20,6 +20,10 @@ bool PlanStageOptions::IsValid(std::string* error) const {
   if (strategy == PlanStrategy::kNeural && models_dir.empty()) {
     return fail("models_dir: a models directory is required");
   }
+  // The engineered baseline plans on zones, not on reward fields: a learnt one would be ignored.
+  if (strategy == PlanStrategy::kEngineered && reward == RewardSource::kLearnt) {
+    return fail("reward: a learnt reward field needs the neural strategy");
+  }
   if (scene_path.empty()) return fail("scene_path: a scene file is required");
   if (out_dir.empty()) return fail("out_dir: an output directory is required");
   if (!(detection_margin >= 0.0 && detection_margin <= 0.05)) {
@@ -94,7 +98,8 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
   const io::Scene scene = io::ReadScene(options.scene_path, cell.catalogue());
   const bool neural = options.strategy == PlanStrategy::kNeural;
   const std::vector<ArmModels> models =
-      neural ? LoadArmModels(cell, options.models_dir) : std::vector<ArmModels>{};
+      neural ? LoadArmModels(cell, options.models_dir, {}, options.reward)
+             : std::vector<ArmModels>{};
   // Claim the destination before the work, so an existing artifact fails fast.
   io::ArtifactWriter writer(options.out_dir, "plan", options.overwrite);
   VerifiedPlanningOptions planning = options.planning;
@@ -143,9 +148,12 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
     const std::filesystem::path dir = std::filesystem::path(options.models_dir) / arm.name();
     writer.AddInput(arm.name() + "/body", dir / "body");
     writer.AddInput(arm.name() + "/space", dir / "space");
+    if (options.reward == RewardSource::kLearnt)
+      writer.AddInput("reward:" + arm.name(), dir / "reward");
   }
   io::Manifest& m = writer.manifest();
   m.producer.options = {{"strategy", ToString(options.strategy)},
+                        {"reward", ToString(options.reward)},
                         {"threshold_m", options.planning.planner.motion.threshold},
                         {"detected_scene", detected},
                         {"detection_margin_m", detected ? options.detection_margin : 0.0},

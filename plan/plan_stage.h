@@ -2,16 +2,18 @@
 
 #include <string>
 
+#include "plan/arm_models.h"
 #include "plan/planner_strategy.h"
 #include "plan/verified_planning.h"
 
 namespace bodyspace::plan {
 
 // `bodyspace plan`: plans on a scene (normally the detected one) with every arm's learnt models
-// from MODELS_DIR/<arm>/{body,space}, verifies the program with the cell simulator and writes a
-// "plan" artifact: program.json (bodyspace.program/1), report.json, val3/<App>/ per arm,
-// ros/<arm>/step_<k>.yaml and ros/combined.yaml, figures/decision_<k>.png (the paper's Fig. 6
-// panels) and figures/gantt.png. Nothing is written when no program passes the simulator.
+// from MODELS_DIR/<arm>/{body,space} (and <arm>/reward with a learnt reward), verifies the
+// program with the cell simulator and writes a "plan" artifact: program.json
+// (bodyspace.program/1), report.json, val3/<App>/ per arm, ros/<arm>/step_<k>.yaml and
+// ros/combined.yaml, figures/decision_<k>.png (the paper's Fig. 6 panels) and figures/gantt.png.
+// Nothing is written when no program passes the simulator.
 struct PlanStageOptions {
   std::string cell_path;   // empty: the built-in reference cell
   std::string models_dir;  // <arm>/body and <arm>/space for every arm (neural strategy only)
@@ -26,6 +28,8 @@ struct PlanStageOptions {
   // pose errors: fuses about 2 mm at the 99th percentile, stands and holes under 0.5 mm.
   double detection_margin = 0.003;
   VerifiedPlanningOptions planning;
+  // kLearnt: every arm's MODELS_DIR/<arm>/reward instead of the paper's formula (neural only).
+  RewardSource reward = RewardSource::kDefault;
   // kEngineered: the baseline on the true robot descriptions (no models are read).
   PlanStrategy strategy = PlanStrategy::kNeural;
   EngineeredVerifiedOptions engineered;

@@ -18,6 +18,7 @@
 #include "datasets/babbler.h"
 #include "hw/cell.h"
 #include "io/body_model_format.h"
+#include "io/manifest.h"
 #include "io/sha256.h"
 #include "io/space_map_format.h"
 #include "learn/body_training.h"
@@ -108,6 +109,18 @@ inline std::vector<ArmModels> CellModels(const hw::Cell& cell, const std::string
   std::vector<ArmModels> models;
   for (const hw::Arm& arm : cell.arms()) models.push_back(TrainArmModels(arm, cell, recipe));
   return models;
+}
+
+// MODELS_DIR as `bodyspace plan` reads it: <arm>/body (weights file) and <arm>/space (artifact).
+inline void WriteModelsDir(const std::filesystem::path& dir, const std::vector<ArmModels>& models) {
+  for (const ArmModels& m : models) {
+    std::filesystem::create_directories(dir / m.arm);
+    io::WriteBodyModel((dir / m.arm / "body").string(), m.body.ToData());
+    io::ArtifactWriter writer(dir / m.arm / "space", io::kSpaceMapKind, false);
+    io::WriteSpaceMapFiles(writer.PathFor(io::kSpaceMapNodesFile).parent_path(), m.map.ToFiles());
+    writer.manifest().metrics = {{"format", io::kSpaceMapFormat}, {"arm", m.arm}};
+    writer.Commit();
+  }
 }
 
 struct ReferenceFixture {

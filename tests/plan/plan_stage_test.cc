@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "datasets/scene_generator.h"
@@ -9,6 +10,7 @@
 #include "io/error.h"
 #include "io/manifest.h"
 #include "io/program.h"
+#include "io/reward_field_format.h"
 #include "io/ros_trajectory_writer.h"
 #include "io/space_map_format.h"
 #include "io/val3_writer.h"
@@ -18,22 +20,10 @@
 namespace bodyspace::plan {
 namespace {
 
-// MODELS_DIR as `bodyspace plan` reads it: <arm>/body (weights file) and <arm>/space (artifact).
-void WriteModelsDir(const std::filesystem::path& dir, const std::vector<ArmModels>& models) {
-  for (const ArmModels& m : models) {
-    std::filesystem::create_directories(dir / m.arm);
-    io::WriteBodyModel((dir / m.arm / "body").string(), m.body.ToData());
-    io::ArtifactWriter writer(dir / m.arm / "space", io::kSpaceMapKind, false);
-    io::WriteSpaceMapFiles(writer.PathFor(io::kSpaceMapNodesFile).parent_path(), m.map.ToFiles());
-    writer.manifest().metrics = {{"format", io::kSpaceMapFormat}, {"arm", m.arm}};
-    writer.Commit();
-  }
-}
-
 TEST(PlanStage, WritesAVerifiedProgramAndEveryRobotFormat) {
   const auto& f = testing::Reference();
   bodyspace::testing::TestDir dir;
-  WriteModelsDir(dir.path() / "models", f.models);
+  testing::WriteModelsDir(dir.path() / "models", f.models);
   datasets::SceneOptions so;
   so.kind = datasets::LayoutKind::kStructured;
   so.seed = 107;
@@ -92,6 +82,70 @@ TEST(PlanStage, MissingModelsNameTheArm) {
   std::string error;
   EXPECT_FALSE(bad.IsValid(&error));
   EXPECT_NE(error.find("motion.threshold"), std::string::npos) << error;
+}
+
+TEST(PlanStage, LearntRewardIsAnInputOfThePlan) {
+  const auto& f = testing::Reference();
+  bodyspace::testing::TestDir dir;
+  const std::filesystem::path models = dir.path() / "models";
+  testing::WriteModelsDir(models, f.models);
+  datasets::SceneOptions so;
+  so.kind = datasets::LayoutKind::kStructured;
+  so.seed = 107;
+  io::Scene scene;
+  ASSERT_TRUE(datasets::GenerateScene(f.cell, so, &scene).success);
+  io::WriteScene(dir / "scene.json", scene);
+  PlanStageOptions o;
+  o.models_dir = models.string();
+  o.scene_path = dir / "scene.json";
+  o.out_dir = dir / "plan";
+  o.reward = RewardSource::kLearnt;
+  o.figures = false;
+  o.robot_programs = false;
+  // Without MODELS_DIR/<arm>/reward the stage stops before planning, naming the arm.
+  try {
+    RunPlanStage(o);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("arm rx130b: no learnt reward field"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(o.out_dir));
+  // The default fields, stored as learnt ones: the manifest says which fields the plan used.
+  for (const ArmModels& m : f.models) {
+    io::ArtifactWriter writer(models / m.arm / "reward", io::kRewardFieldKind, false);
+    io::WriteRewardFieldFiles(writer.PathFor(io::kRewardFieldFile).parent_path(),
+                              m.reward.values());
+    writer.manifest().metrics = {
+        {"format", io::kRewardFieldFormat},
+        {"neurons", m.reward.size()},
+        {"space_map_manifest_sha256", io::ArtifactManifestSha256(models / m.arm / "space")}};
+    writer.Commit();
+  }
+  const VerifiedPlan v = RunPlanStage(o);
+  ASSERT_TRUE(v.verified) << v.BriefReport();
+  const io::Manifest manifest = io::ReadAndVerifyArtifact(o.out_dir, "plan");
+  EXPECT_EQ(manifest.producer.options["reward"], "learnt");
+  for (const ArmModels& m : f.models) {
+    const std::string role = "reward:" + m.arm;
+    const auto input = std::find_if(manifest.inputs.begin(), manifest.inputs.end(),
+                                    [&](const io::ManifestInput& i) { return i.role == role; });
+    ASSERT_NE(input, manifest.inputs.end()) << role;
+    EXPECT_EQ(input->sha256, io::ArtifactManifestSha256(models / m.arm / "reward"));
+  }
+}
+
+TEST(PlanStage, LearntRewardNeedsTheNeuralStrategy) {
+  PlanStageOptions o;
+  o.scene_path = "scene.json";
+  o.out_dir = "plan";
+  o.strategy = PlanStrategy::kEngineered;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  o.reward = RewardSource::kLearnt;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("reward"), std::string::npos) << error;
+  EXPECT_NE(error.find("neural"), std::string::npos) << error;
 }
 
 }  // namespace
