@@ -39,6 +39,9 @@ int main(int argc, char** argv) {
                          "largest layout (fuses) the exact reference is run on")
             ->capture_default_str();
         plan->add_flag("--no-exact", no_exact, "do not run the exact reference");
+        plan->add_flag("--learnt-reward", o.learnt_reward,
+                       "also plan with the learnt reward fields of MODELS_DIR/<arm>/reward "
+                       "(strategy 'learnt', from `bodyspace learn-reward`) against the default");
         plan->add_option("--scenes", scenes,
                          "detected: plan on the scene perceived from a simulated camera frame "
                          "and judge on the true layout; true: plan on the true layout")

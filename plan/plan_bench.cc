@@ -106,7 +106,8 @@ void BoxPlot(const std::vector<std::string>& labels, const std::vector<std::vect
   f.SavePng(path);
 }
 
-const char* kStrategies[] = {"neural", "engineered", "exact"};
+// Every strategy a bench may run, in the tables' order; "learnt" only with learnt_reward.
+const char* kStrategies[] = {"neural", "learnt", "engineered", "exact"};
 
 }  // namespace
 
@@ -124,6 +125,8 @@ bool PlanBenchOptions::IsValid(std::string* error) const {
   if (!(detection_margin >= 0.0 && detection_margin <= 0.05))
     return fail("detection_margin: must be in [0, 0.05] m");
   if (out_dir.empty()) return fail("out_dir: an output directory is required");
+  if (learnt_reward && models_dir.empty())
+    return fail("learnt_reward: needs models_dir (the learnt fields are MODELS_DIR/<arm>/reward)");
   std::string nested;
   if (!neural.IsValid(&nested)) return fail("neural." + nested);
   if (!engineered.IsValid(&nested)) return fail("engineered." + nested);
@@ -195,6 +198,16 @@ std::string PlanBenchSummary::FullReport() const {
           << Fixed(n["makespan_median_on_comparable_s"].get<double>()) << " s vs engineered "
           << Fixed(per["engineered"]["makespan_median_on_comparable_s"].get<double>()) << " s.\n";
       }
+      if (per.contains("learnt") && per["learnt"].contains("makespan_over_default_median")) {
+        const nlohmann::json& l = per["learnt"];
+        s << "\nLearnt reward field vs default: median makespan "
+          << Fixed(l["makespan_median_s"].get<double>()) << " s vs "
+          << Fixed(per["neural"]["makespan_median_s"].get<double>()) << " s (ratio of medians "
+          << Fixed(l["makespan_median_over_default_median"].get<double>(), 3)
+          << ", median of per-layout ratios "
+          << Fixed(l["makespan_over_default_median"].get<double>(), 3) << "); fewer stands on "
+          << l["seeds_completing_fewer_than_default"].get<int>() << " layouts.\n";
+      }
       s << "\nFloors: ";
       for (const auto& [floor, ok] : per["floors"].items()) {
         s << floor << " " << (ok.is_null() ? "n/a" : ok.get<bool>() ? "met" : "MISSED") << "; ";
@@ -222,6 +235,29 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       neural ? LoadArmModels(cell, options.models_dir) : std::vector<ArmModels>{};
   std::unique_ptr<PlanningSpace> space;
   if (neural) space = std::make_unique<PlanningSpace>(cell, models);
+  const std::vector<ArmModels> learnt_models =
+      options.learnt_reward ? LoadArmModels(cell, options.models_dir, {}, RewardSource::kLearnt)
+                            : std::vector<ArmModels>{};
+  std::unique_ptr<PlanningSpace> learnt_space;
+  if (options.learnt_reward) learnt_space = std::make_unique<PlanningSpace>(cell, learnt_models);
+  // Layouts the learnt fields were learnt on are not unseen: say so.
+  std::string learnt_seen;
+  if (options.learnt_reward) {
+    const unsigned last = options.first_seed + static_cast<unsigned>(options.seeds) - 1;
+    for (const hw::Arm& arm : cell.arms()) {
+      const io::Manifest m = io::ReadAndVerifyArtifact(
+          std::filesystem::path(options.models_dir) / arm.name() / "reward", "reward-field");
+      if (!m.metrics.contains("layout_seeds") || !m.metrics["layout_seeds"].is_array() ||
+          m.metrics["layout_seeds"].size() != 2)
+        continue;
+      const auto lo = m.metrics["layout_seeds"][0].get<unsigned>();
+      const auto hi = m.metrics["layout_seeds"][1].get<unsigned>();
+      if (lo <= last && options.first_seed <= hi) {
+        learnt_seen = arm.name() + "'s field was learnt on layout seeds " + std::to_string(lo) +
+                      "-" + std::to_string(hi) + ", which overlap the bench's";
+      }
+    }
+  }
   io::ArtifactWriter writer(options.out_dir, "bench-plan", options.overwrite);
 
   std::unique_ptr<perception::Perceiver> perceiver;
@@ -304,6 +340,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       };
       std::vector<PlanBenchRun> runs;
       for (const char* name : kStrategies) {
+        if (std::string(name) == "learnt" && !options.learnt_reward) continue;
         PlanBenchRun r = base;
         r.strategy = name;
         if (!layout.success) {
@@ -312,12 +349,13 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
           continue;
         }
         const std::string strategy = name;
-        if (strategy == "neural" || strategy == "engineered") {
+        if (strategy == "neural" || strategy == "learnt" || strategy == "engineered") {
           if (strategy == "neural" && !neural) {
             r.note = "no models given";
           } else {
-            const VerifiedPlan v = strategy == "neural"
-                                       ? PlanAndVerify(*space, seen, neural_options)
+            const VerifiedPlan v =
+                strategy == "neural"   ? PlanAndVerify(*space, seen, neural_options)
+                : strategy == "learnt" ? PlanAndVerify(*learnt_space, seen, neural_options)
                                        : PlanAndVerifyEngineered(cell, seen, engineered_options);
             FromPlan(v, &r);
             if (v.verified && perceiver) judge_program(v.plan.program, &r);
@@ -338,8 +376,9 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         runs.push_back(r);
       }
       // Ratios to the proven optimum, for runs that did as much as it.
-      const PlanBenchRun& exact = runs[2];
-      if (exact.ran && exact.verified && exact.proven && exact.makespan > 0.0) {
+      const PlanBenchRun& exact = runs.back();
+      if (exact.strategy == "exact" && exact.ran && exact.verified && exact.proven &&
+          exact.makespan > 0.0) {
         for (PlanBenchRun& r : runs) {
           if (r.ran && r.verified && r.inserted == exact.inserted && r.completed == exact.completed)
             r.ratio = r.makespan / exact.makespan;
@@ -457,6 +496,34 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       per["neural"]["seeds_completing_fewer_than_engineered"] = seeds_below("engineered");
       per["neural"]["seeds_completing_fewer_than_exact"] = seeds_below("exact");
     }
+    // Issue 12's floors: the learnt field against the default one on the same scenes.
+    if (per.contains("neural") && per.contains("learnt")) {
+      int fewer = 0;
+      for (const auto& [seed, c] : completed_by["learnt"]) {
+        if (completed_by["neural"].count(seed) && c < completed_by["neural"][seed]) ++fewer;
+      }
+      std::vector<double> paired;
+      for (const PlanBenchRun& l : summary.runs) {
+        if (l.kind != kname || l.strategy != "learnt" || !l.verified) continue;
+        for (const PlanBenchRun& n : summary.runs) {
+          if (n.kind == kname && n.seed == l.seed && n.strategy == "neural" && n.verified &&
+              n.makespan > 0.0)
+            paired.push_back(l.makespan / n.makespan);
+        }
+      }
+      nlohmann::json& l = per["learnt"];
+      l["seeds_completing_fewer_than_default"] = fewer;
+      l["makespan_over_default_median"] = Median(paired);
+      l["makespan_median_over_default_median"] =
+          l["makespan_median_s"].get<double>() / per["neural"]["makespan_median_s"].get<double>();
+      nlohmann::json& floors = per["floors"];
+      if (!floors.is_object()) floors = nlohmann::json::object();
+      floors["learnt_completes_as_many_as_default"] = fewer == 0;
+      if (kname == "scattered" || kname == "redundant") {
+        floors["learnt_median_makespan_5pct_below_default"] =
+            l["makespan_median_over_default_median"].get<double>() <= 0.95;
+      }
+    }
     aggregates[kname] = per;
   }
   summary.aggregates = aggregates;
@@ -472,6 +539,8 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
                             {"first_seed", options.first_seed},
                             {"neural", neural},
                             {"exact_time_limit_s", options.exact.time_limit},
+                            {"learnt_reward", options.learnt_reward},
+                            {"learnt_reward_seen_layouts", learnt_seen},
                             {"scenes", options.detected_scenes ? "detected" : "true"},
                             {"detection_margin_m", options.detection_margin},
                             {"perception_failures", perception_failures},
@@ -498,6 +567,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         "runs that did as much as the proven optimum (their count in brackets). The exact "
         "reference uses the engineered cell's motion-time model (KDL, static zones, mutex band, "
         "hand-over spot).\n"
+     << (learnt_seen.empty() ? std::string() : "\n**Not unseen layouts:** " + learnt_seen + ".\n")
      << summary.FullReport();
   io::WriteFileAtomic(writer.PathFor("results.md"), md.str());
   if (options.figures) {
@@ -514,7 +584,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
     }
     std::vector<std::string> labels;
     std::vector<std::vector<double>> groups;
-    for (const char* name : {"neural", "engineered"}) {
+    for (const char* name : {"neural", "learnt", "engineered"}) {
       if (ratios.count(name)) labels.push_back(name), groups.push_back(ratios[name]);
     }
     io::FigureOptions fo;

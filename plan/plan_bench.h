@@ -33,6 +33,9 @@ struct PlanBenchOptions {
   bool overwrite = false;
   bool figures = true;
   bool run_exact = true;
+  // Also the neural planner with the learnt reward fields of models_dir/<arm>/reward (issue 12;
+  // strategy "learnt"), against the default field ("neural") on the same scenes.
+  bool learnt_reward = false;
   // Plan on the perceived scene (see above); false: on the true layout.
   bool detected_scenes = true;
   double detection_margin = 0.003;  // m, as `bodyspace plan --detection-margin`
@@ -51,7 +54,7 @@ struct PlanBenchOptions {
 struct PlanBenchRun {
   std::string kind;
   unsigned seed = 0;
-  std::string strategy;   // "neural", "engineered", "exact"
+  std::string strategy;   // "neural", "learnt", "engineered", "exact"
   bool ran = false;       // false: not applicable (see note)
   bool verified = false;  // the cell simulator accepted the program
   std::string verdict;    // the simulator's brief report, or why nothing ran

@@ -6,7 +6,9 @@
 #include <fstream>
 
 #include "io/manifest.h"
+#include "plan/learn_reward_stage.h"
 #include "tests/io/test_dir.h"
+#include "tests/plan/plan_fixture.h"
 
 namespace bodyspace::plan {
 namespace {
@@ -45,6 +47,54 @@ TEST(PlanBench, WritesResultsForEveryPlannerThatRan) {
   EXPECT_TRUE(std::filesystem::exists(out / "results.md"));
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "makespan_structured.png"));
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "ratio.png"));
+}
+
+// The learnt reward field against the default one on the same scenes (issue 12), and the
+// warning when the bench's layouts are ones the field was learnt on.
+TEST(PlanBench, ComparesTheLearntRewardFieldWithTheDefault) {
+  const auto& f = testing::Reference();
+  bodyspace::testing::TestDir dir;
+  testing::WriteModelsDir(dir.path() / "models", f.models);
+  LearnRewardStageOptions lo;
+  lo.models_dir = (dir.path() / "models").string();
+  lo.learning.episodes = 1;
+  lo.learning.first_seed = 5;
+  lo.learning.kinds = {datasets::LayoutKind::kScattered};
+  lo.learning.show_progress = false;
+  lo.figures = false;
+  RunLearnRewardStage(lo);
+  PlanBenchOptions o;
+  o.kinds = {datasets::LayoutKind::kScattered};
+  o.seeds = 2;
+  o.first_seed = 4;  // 4 and 5: the field has seen seed 5
+  o.models_dir = lo.models_dir;
+  o.learnt_reward = true;
+  o.run_exact = false;
+  o.detected_scenes = false;
+  o.figures = false;
+  o.out_dir = dir / "bench";
+  const PlanBenchSummary s = RunPlanBench(o);
+  ASSERT_EQ(s.status, PlanBenchStatus::kSuccess) << s.message;
+  int learnt = 0;
+  for (const PlanBenchRun& r : s.runs) {
+    if (r.strategy != "learnt") continue;
+    ++learnt;
+    EXPECT_TRUE(r.verified) << r.verdict;
+  }
+  EXPECT_EQ(learnt, 2);
+  const nlohmann::json& a = s.aggregates["scattered"];
+  ASSERT_TRUE(a.contains("learnt"));
+  EXPECT_TRUE(a["learnt"].contains("makespan_over_default_median"));
+  EXPECT_TRUE(a["floors"].contains("learnt_completes_as_many_as_default"));
+  EXPECT_TRUE(a["floors"].contains("learnt_median_makespan_5pct_below_default"));
+  std::ifstream in(std::filesystem::path(o.out_dir) / "results.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_NE(j["learnt_reward_seen_layouts"].get<std::string>().find("overlap"), std::string::npos);
+  o.learnt_reward = true;
+  o.models_dir.clear();
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("learnt_reward"), std::string::npos);
 }
 
 TEST(PlanBench, OptionsAreValidated) {
