@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -184,13 +185,22 @@ void SaveRewardFieldsPng(const SpaceMap& map, const std::vector<RewardPanel>& pa
                          const std::string& title, const std::string& path) {
   Require(!map.empty(), path, "no map to draw");
   Require(!panels.empty(), path, "no reward field to draw");
-  double top = 0.0;
+  // One logarithmic scale for every panel: a learnt field's peaks would otherwise flatten the
+  // default field's gentle slope into one colour.
+  double top = 0.0, bottom = std::numeric_limits<double>::infinity();
   for (const RewardPanel& p : panels) {
     Require(p.reward.size() == map.num_neurons(), path,
             p.label + ": " + std::to_string(p.reward.size()) + " rewards for a map of " +
                 std::to_string(map.num_neurons()) + " neurons");
     top = std::max(top, p.reward.values().maxCoeff());
+    for (int i = 0; i < p.reward.size(); ++i) {
+      if (p.reward[i] > 0.0) bottom = std::min(bottom, p.reward[i]);
+    }
   }
+  if (!(bottom < top)) bottom = top * 0.5;
+  auto scale = [&](double r) {
+    return r > 0.0 ? std::clamp(std::log(r / bottom) / std::log(top / bottom), 0.0, 1.0) : 0.0;
+  };
   // Sorted by reward so the highest neurons of a layered map are drawn last, on top.
   std::vector<cv::Mat> images;
   for (const RewardPanel& p : panels) {
@@ -203,10 +213,11 @@ void SaveRewardFieldsPng(const SpaceMap& map, const std::vector<RewardPanel>& pa
     for (int i : order) {
       x.push_back(map.weights()(i, 0));
       y.push_back(map.weights()(i, 1));
-      colors.push_back(io::ScaleColor(top > 0.0 ? p.reward[i] / top : 0.0));
+      colors.push_back(io::ScaleColor(scale(p.reward[i])));
     }
-    char label[96];
-    std::snprintf(label, sizeof(label), "reward / %.2e (one scale for all panels)", top);
+    char label[128];
+    std::snprintf(label, sizeof(label), "reward %.1e .. %.1e (log, one scale for all panels)",
+                  bottom, top);
     figure.AddScatter(x, y, colors, label, 3);
     images.push_back(figure.Render());
   }

@@ -74,5 +74,22 @@ TEST(RewardFieldTest, FigureOfBothArms) {
   std::filesystem::remove(path);
 }
 
+TEST(RewardFieldTest, FieldsSideBySideAndAFieldOfAnotherMapRefused) {
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("bodyspace_reward_fields_" + std::to_string(::getpid()) + ".png"))
+                               .string();
+  const SpaceMap& tx = testing::TxMap();
+  const RewardField d = RewardField::Default(tx, testing::kTxRobotY);
+  Eigen::VectorXd learnt = d.values();
+  learnt.head(10) *= 20.0;
+  SaveRewardFieldsPng(tx, {{"default", d}, {"learnt", RewardField(learnt / learnt.sum())}}, "TX90L",
+                      path);
+  EXPECT_GT(std::filesystem::file_size(path), 1000u);
+  std::filesystem::remove(path);
+  const RewardField other = RewardField::Default(testing::RxMap(), testing::kRxRobotY);
+  EXPECT_THROW(SaveRewardFieldsPng(tx, {{"default", d}, {"rx", other}}, "TX90L", path), Error);
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
 }  // namespace
 }  // namespace bodyspace::learn
