@@ -15,27 +15,15 @@
 #include "io/manifest.h"
 #include "io/plot.h"
 #include "io/progress.h"
+#include "io/statistics.h"
 #include "perception/perceive.h"
 #include "plan/arm_models.h"
 
 namespace bodyspace::plan {
 namespace {
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double Quantile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double x = p * (v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(std::floor(x));
-  const std::size_t j = std::min(v.size() - 1, i + 1);
-  return v[i] + (x - i) * (v[j] - v[i]);
-}
+using io::Median;
+using io::Quantile;
 
 // The simulator's numbers of an accepted (or rejected) program.
 void FromSimulation(const hw::SimulationSummary& sim, PlanBenchRun* r) {

@@ -10,16 +10,12 @@
 #include "datasets/scene_generator.h"
 #include "io/error.h"
 #include "io/progress.h"
+#include "io/statistics.h"
 
 namespace bodyspace::plan {
 namespace {
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using io::Median;
 
 // The places an arm could act on in a layout: every part's grasp point and every hole's
 // insertion point (the neurons whose reward ranks the arm's choices).
