@@ -72,9 +72,9 @@ struct AssemblyPlannerOptions {
   // stands completable, the one its reward field rates highest (false: the fullest started
   // stand first, then fresh stands by reward). Filling the fullest stand first sent both arms
   // to the stand the first decision had opened, wherever it lay, and made them wait on each
-  // other there: by reward each arm fills the stands on its own side. On 30 layouts of each kind
-  // median makespan -13 % (scattered) and -21 % (redundant), no kind worse by more than 0.4 %,
-  // no stand fewer.
+  // other there; by reward each arm fills the stands on its own side. `bench plan`, 50 detected
+  // layouts per kind: median makespan scattered 24.1 -> 21.0 s, redundant 21.0 -> 17.0 s, the
+  // other kinds within 0.5 %, the same stands completed.
   bool holes_by_reward = true;
   // Cooperation by relocation to the empty area of the shared workspace.
   bool relocation = true;

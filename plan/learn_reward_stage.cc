@@ -28,7 +28,7 @@ bool LearnRewardStageOptions::IsValid(std::string* error) const {
     return false;
   };
   if (models_dir.empty()) return fail("models_dir: a models directory is required");
-  if (curve_window < 1) return fail("curve_window: must be >= 1");
+  if (curve_window < 0) return fail("curve_window: must be >= 0");
   std::string nested;
   if (!learning.IsValid(&nested)) return fail(nested);
   return true;
@@ -109,8 +109,9 @@ RewardLearningResult RunLearnRewardStage(const LearnRewardStageOptions& options)
                                            {"failure_price_s", lo.failure_price}};
   const double recent = result.RecentMakespanRatio(std::max(1, lo.episodes / 5));
   std::unique_ptr<io::Figure> curve;
-  if (options.figures)
-    curve = std::make_unique<io::Figure>(LearningCurve(result, options.curve_window));
+  const int window =
+      options.curve_window > 0 ? options.curve_window : std::max(1, lo.episodes / 20);
+  if (options.figures) curve = std::make_unique<io::Figure>(LearningCurve(result, window));
   for (std::size_t a = 0; a < cell.arms().size(); ++a) {
     const hw::Arm& arm = cell.arms()[a];
     io::ArtifactWriter& w = *writers[a];

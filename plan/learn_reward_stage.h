@@ -20,7 +20,7 @@ struct LearnRewardStageOptions {
   std::string out_dir;     // receives <arm>/reward; empty: models_dir
   bool overwrite = false;  // replace existing <arm>/reward artifacts
   bool figures = true;
-  int curve_window = 20;  // episodes per point of the learning curve
+  int curve_window = 0;  // episodes per point of the learning curve; 0: a twentieth of them
   RewardLearningOptions learning;
 
   bool IsValid(std::string* error) const;
