@@ -11,18 +11,28 @@ namespace bodyspace::plan {
 
 // What is asked: put every fuse of the scene that can go somewhere into a free hole of a stand
 // of its kind, completing as many stands as possible. `excluded` lists sub-tasks the planner
-// must not use (after the simulator rejected them): "<arm>:<part>" keys.
+// must not use (after the simulator rejected them): "<arm>:<part>" keys; `excluded_placements`
+// single placements, "<arm>:<part>><hole>": the arm may still take the part to another hole.
 struct AssemblyProblem {
   io::Scene scene;
-  std::set<std::string> excluded;  // "<arm>:<part>"
-  // Why each excluded sub-task was excluded (same keys), for the report.
+  std::set<std::string> excluded;             // "<arm>:<part>"
+  std::set<std::string> excluded_placements;  // "<arm>:<part>><hole>"
+  // Why each excluded sub-task or placement was excluded (same keys), for the report.
   std::vector<std::pair<std::string, std::string>> exclusion_reasons;
 
   static std::string Key(const std::string& arm, const std::string& part) {
     return arm + ":" + part;
   }
+  static std::string PlacementKey(const std::string& arm, const std::string& part,
+                                  const std::string& hole) {
+    return Key(arm, part) + ">" + hole;
+  }
   bool Excluded(const std::string& arm, const std::string& part) const {
     return excluded.count(Key(arm, part)) != 0;
+  }
+  bool ExcludedPlacement(const std::string& arm, const std::string& part,
+                         const std::string& hole) const {
+    return excluded_placements.count(PlacementKey(arm, part, hole)) != 0;
   }
 };
 

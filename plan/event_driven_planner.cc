@@ -676,6 +676,7 @@ class Session {
     auto add = [&](int s, std::vector<int>* to) {
       for (int h : stands_[s].holes) {
         if (holes_[h].taken) continue;
+        if (problem_.ExcludedPlacement(Name(a), p.id, holes_[h].geometry.name)) continue;
         if (ReachPoint(a, InsertionPoint(holes_[h], p)).ok) to->push_back(h);
       }
     };
@@ -1032,6 +1033,12 @@ class Session {
       std::vector<int> fallback;
       if (Holes(a, p, &fallback).empty() && fallback.empty()) {
         s << "reaches the part but no free hole of its kind";
+        const std::string rejected = AssemblyProblem::Key(Name(a), p.id) + ">";
+        for (const auto& [key, why] : problem_.exclusion_reasons) {
+          if (key.rfind(rejected, 0) == 0)
+            s << "; into " << key.substr(rejected.size()) << " rejected by the cell simulator ("
+              << why << ")";
+        }
       } else {
         s << "reaches the part and a hole, but the motion failed";
       }

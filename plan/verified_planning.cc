@@ -35,7 +35,7 @@ const SubTask* ViolatingSubTask(const PlanResult& plan, const io::SimViolation& 
 VerifiedPlan VerifyByReplanning(const hw::Cell& cell, const io::Scene& scene,
                                 const hw::SimOptions& sim_options, int max_attempts,
                                 const Replanner& solve, bool start_conservative,
-                                const std::string& what) {
+                                const std::string& what, bool exclude_placements_first) {
   const auto start = std::chrono::steady_clock::now();
   VerifiedPlan out;
   AssemblyProblem problem;
@@ -59,17 +59,36 @@ VerifiedPlan VerifyByReplanning(const hw::Cell& cell, const io::Scene& scene,
       out.verified = true;
       break;
     }
-    if (!conservative) {
+    const io::SimViolation* first = out.verification.FirstViolation();
+    // Serialising keeps arms apart; it cannot cure what one arm does alone (a carried part
+    // touching a stand, a grasp off its part), which the targeted policy drops straight away.
+    const bool between_arms =
+        first == nullptr || first->kind == io::ViolationKind::kArmArm ||
+        first->kind == io::ViolationKind::kDeadlock;
+    if (!conservative && (between_arms || !exclude_placements_first)) {
       conservative = true;
     } else {
-      const io::SimViolation* v = out.verification.FirstViolation();
+      const io::SimViolation* v = first;
       const SubTask* culprit = v != nullptr ? ViolatingSubTask(out.plan, *v) : nullptr;
       if (culprit == nullptr) {
         out.attempts.push_back(record);
         break;
       }
-      record.excluded = AssemblyProblem::Key(culprit->arm_name, culprit->part);
-      problem.excluded.insert(record.excluded);
+      // A rejected insertion may be the hole's fault (the learnt model less accurate there, a
+      // neighbouring stand in the way of the carried part), not the part's: the placement goes
+      // first, and the part only when it fails again elsewhere. Dropping the part at once
+      // loses it wherever a hole choice led the arm to a hole it cannot serve.
+      const bool placement =
+          exclude_placements_first && culprit->hole.has_value() &&
+          !problem.ExcludedPlacement(culprit->arm_name, culprit->part, *culprit->hole);
+      if (placement) {
+        record.excluded =
+            AssemblyProblem::PlacementKey(culprit->arm_name, culprit->part, *culprit->hole);
+        problem.excluded_placements.insert(record.excluded);
+      } else {
+        record.excluded = AssemblyProblem::Key(culprit->arm_name, culprit->part);
+        problem.excluded.insert(record.excluded);
+      }
       problem.exclusion_reasons.push_back({record.excluded, v->message});
     }
     out.attempts.push_back(record);
@@ -100,7 +119,7 @@ VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
         o.serialise_all = conservative;
         return AssemblyPlanner::Create(space, o)->Solve(problem);
       },
-      planner_options.serialise_all);
+      planner_options.serialise_all, "plan", /*exclude_placements_first=*/true);
 }
 
 }  // namespace bodyspace::plan

@@ -12,9 +12,9 @@ namespace bodyspace::plan {
 
 // Planning that never hands out a program the cell simulator rejects (issue 7): the plan is run
 // through hw::Simulate (the true kinematics: the planner's own reasoning used only the learnt
-// models); when it fails the planner re-plans more conservatively, first with every sub-task
-// serialised, then without the sub-task the simulator's first violation lies in, until a
-// program passes or nothing is left to try.
+// models); when it fails the planner re-plans more conservatively: every sub-task serialised
+// when the arms came too close, and without the placement (then the sub-task) the simulator's
+// first violation lies in, until a program passes or nothing is left to try.
 // The simulator as the verification loop runs it: a verdict, no traces.
 inline hw::SimOptions VerificationSimOptions() {
   hw::SimOptions o;
@@ -45,7 +45,8 @@ bool CheckVerificationOptions(const PlannerOptions& planner, const hw::SimOption
 struct VerifiedPlanningOptions {
   AssemblyPlannerOptions planner;
   hw::SimOptions sim = VerificationSimOptions();
-  int max_attempts = 16;  // plans tried, the first included
+  // Plans tried, the first included: a placement and then its part may each cost one.
+  int max_attempts = 24;
 
   bool IsValid(std::string* error) const;
 };
@@ -74,12 +75,17 @@ VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
 // most); each plan runs through hw::Simulate on `scene`; a rejected one is re-planned first
 // conservatively, then without the sub-task the first violation lies in, until a program passes,
 // `max_attempts` plans were tried or nothing is left to drop (`start_conservative`: from the
-// first plan on). `what` names the strategy in the failure message. The options are the
-// caller's to validate.
+// first plan on). `what` names the strategy in the failure message. With
+// `exclude_placements_first` (the targeted policy, for planners that honour
+// AssemblyProblem::excluded_placements) only a violation between arms makes the plan
+// conservative, any other drops its sub-task at once, and an insertion is dropped as that
+// placement first and as the whole sub-task only when the part fails again. The options are
+// the caller's to validate.
 using Replanner = std::function<PlanResult(const AssemblyProblem& problem, bool conservative)>;
 VerifiedPlan VerifyByReplanning(const hw::Cell& cell, const io::Scene& scene,
                                 const hw::SimOptions& sim, int max_attempts, const Replanner& solve,
-                                bool start_conservative = false, const std::string& what = "plan");
+                                bool start_conservative = false, const std::string& what = "plan",
+                                bool exclude_placements_first = false);
 
 // The sub-task a simulator violation lies in (nullptr when none).
 const SubTask* ViolatingSubTask(const PlanResult& plan, const io::SimViolation& violation);

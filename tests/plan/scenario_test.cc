@@ -226,6 +226,30 @@ TEST(Scenario, HolesByRewardKeepTheArmsOnTheirSidesAndShortenTheMakespan) {
   EXPECT_LT(median, 0.95 * median_old);
 }
 
+// A placement the simulator rejected is dropped alone: the arm takes the part to another hole
+// (the verifier drops the whole sub-task only when the part fails again).
+TEST(Scenario, AnExcludedPlacementSendsThePartToAnotherHole) {
+  const auto& f = Reference();
+  const io::Scene scene = Layout(f.cell, datasets::LayoutKind::kScattered, 1);
+  AssemblyProblem problem;
+  problem.scene = scene;
+  const PlanResult first = AssemblyPlanner::Create(f.space, {})->Solve(problem);
+  ASSERT_TRUE(first.ok()) << first.BriefReport();
+  ASSERT_FALSE(first.sub_tasks.empty());
+  const SubTask& t = first.sub_tasks.front();
+  ASSERT_TRUE(t.hole.has_value());
+  problem.excluded_placements.insert(AssemblyProblem::PlacementKey(t.arm_name, t.part, *t.hole));
+  const PlanResult again = AssemblyPlanner::Create(f.space, {})->Solve(problem);
+  bool inserted_elsewhere = false;
+  for (const SubTask& u : again.sub_tasks) {
+    if (u.part != t.part || !u.hole) continue;
+    EXPECT_FALSE(u.arm_name == t.arm_name && *u.hole == *t.hole) << "the placement was used";
+    inserted_elsewhere = true;
+  }
+  EXPECT_TRUE(inserted_elsewhere) << again.FullReport();
+  EXPECT_EQ(again.insertions, first.insertions);
+}
+
 // The motion model: transits as joint-space lines between the approach configurations and
 // waits on the other arm's step that ends the conflict (not on its whole sub-task) make the
 // plan faster, and it still passes the simulator.
