@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
@@ -48,10 +49,25 @@ double Quantile(std::vector<double> v, double q) {
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
+constexpr double kNearStand = 0.040;  // m between a fuse's wall and a stand's footprint
+constexpr std::size_t kWorstKept = 20;
+
+nlohmann::json WorstFirst(nlohmann::json list) {
+  std::sort(list.begin(), list.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
+    return a["error_mm"].get<double>() > b["error_mm"].get<double>();
+  });
+  if (list.size() > kWorstKept) list.erase(list.begin() + kWorstKept, list.end());
+  return list;
+}
+
 struct Tally {
   int scenes = 0, truth = 0, detected = 0, matched = 0, kind_correct = 0, holes = 0,
       hole_state_correct = 0;
   std::vector<double> part_errors, stand_errors, stand_yaw_errors, hole_errors;
+  // Fuses whose wall is within kNearStand of a stand's footprint: the stand hides part of their
+  // wall from the camera or the projector, which is where the largest errors were.
+  std::vector<double> near_stand_part_errors;
+  nlohmann::json worst_parts = nlohmann::json::array();  // the largest fuse errors, with seeds
   std::vector<double> wall_ms, cpu_ms, render_ms;
   std::vector<double> extract_ms, cluster_ms, pose_ms;  // wall time of the pipeline's stages
   std::vector<double> icp_iterations;                   // per object, both passes
@@ -83,10 +99,12 @@ struct Tally {
     holes += t.holes;
     hole_state_correct += t.hole_state_correct;
     for (const auto& f : t.failures) failures.push_back(f);
+    for (const auto& f : t.worst_parts) worst_parts.push_back(f);
     for (auto [to, from] : {std::pair{&part_errors, &t.part_errors},
                             {&stand_errors, &t.stand_errors},
                             {&stand_yaw_errors, &t.stand_yaw_errors},
                             {&hole_errors, &t.hole_errors},
+                            {&near_stand_part_errors, &t.near_stand_part_errors},
                             {&wall_ms, &t.wall_ms},
                             {&cpu_ms, &t.cpu_ms},
                             {&render_ms, &t.render_ms},
@@ -115,15 +133,22 @@ struct Tally {
           {"p99", Quantile(part_errors, 0.99)},
           {"max", Quantile(part_errors, 1.0)},
           {"n", part_errors.size()}}},
+        {"fuse_near_stand_error_mm",
+         {{"median", Quantile(near_stand_part_errors, 0.5)},
+          {"p99", Quantile(near_stand_part_errors, 0.99)},
+          {"max", Quantile(near_stand_part_errors, 1.0)},
+          {"n", near_stand_part_errors.size()}}},
         {"stand_error_mm",
          {{"median", Quantile(stand_errors, 0.5)},
           {"p99", Quantile(stand_errors, 0.99)},
+          {"max", Quantile(stand_errors, 1.0)},
           {"n", stand_errors.size()}}},
         {"stand_yaw_error_deg",
          {{"median", Quantile(stand_yaw_errors, 0.5)}, {"p99", Quantile(stand_yaw_errors, 0.99)}}},
         {"hole_error_mm",
          {{"median", Quantile(hole_errors, 0.5)},
           {"p99", Quantile(hole_errors, 0.99)},
+          {"max", Quantile(hole_errors, 1.0)},
           {"n", hole_errors.size()}}},
         {"hole_state_correct", share(hole_state_correct, holes)},
         {"perceive_wall_ms",
@@ -136,6 +161,7 @@ struct Tally {
           {"max", Quantile(cpu_ms, 1.0)}}},
         {"render_wall_ms", {{"median", Quantile(render_ms, 0.5)}}},
         {"failures", failures},
+        {"worst_fuses", WorstFirst(worst_parts)},
         {"stage_wall_ms_median",
          {{"crop_and_plane", Quantile(extract_ms, 0.5)},
           {"cluster_split_classify", Quantile(cluster_ms, 0.5)},
@@ -155,6 +181,24 @@ struct Tally {
     return j;
   }
 };
+
+// The gap (m) between a part's wall and the nearest stand's footprint (infinite without stands).
+double ClearanceToStands(const io::Scene& scene, const io::Catalogue& catalogue,
+                         const io::SceneObject& part) {
+  double best = std::numeric_limits<double>::infinity();
+  const double r = 0.5 * catalogue.Get(part.kind).diameter;
+  for (const io::SceneObject& o : scene.objects) {
+    const io::ObjectKind& kind = catalogue.Get(o.kind);
+    if (!kind.IsStand()) continue;
+    const Eigen::Vector2d d = part.position.head<2>() - o.position.head<2>();
+    const double c = std::cos(o.yaw), s = std::sin(o.yaw);
+    const double lx = std::abs(c * d.x() + s * d.y()) - 0.5 * kind.length;
+    const double ly = std::abs(-s * d.x() + c * d.y()) - 0.5 * kind.width;
+    const double outside = std::hypot(std::max(lx, 0.0), std::max(ly, 0.0));
+    best = std::min(best, outside - r);
+  }
+  return best;
+}
 
 // Every hole of every stand holds a part with probability `p`.
 void FillHoles(const io::Catalogue& catalogue, double p, std::mt19937_64* rng, io::Scene* scene) {
@@ -244,6 +288,18 @@ int main(int argc, char** argv) {
         const perception::SceneComparison cmp =
             perception::CompareScenes(truth, detected, desc.catalogue);
         tally.Add(cmp);
+        for (const auto& m : cmp.matches) {
+          const io::SceneObject& t = truth.objects[static_cast<std::size_t>(m.truth)];
+          if (m.detected < 0 || !m.kind_correct || desc.catalogue.Get(t.kind).IsStand()) continue;
+          const double clearance = ClearanceToStands(truth, desc.catalogue, t);
+          if (clearance <= kNearStand) tally.near_stand_part_errors.push_back(1e3 * m.distance);
+          tally.worst_parts.push_back({{"kind", datasets::ToString(kinds[ki])},
+                                       {"seed", seed},
+                                       {"id", t.id},
+                                       {"error_mm", 1e3 * m.distance},
+                                       {"clearance_mm", 1e3 * clearance}});
+        }
+        tally.worst_parts = WorstFirst(tally.worst_parts);
         std::vector<bool> matched(detected.objects.size(), false);
         for (const auto& m : cmp.matches) {
           const io::SceneObject& t = truth.objects[static_cast<std::size_t>(m.truth)];
@@ -345,6 +401,15 @@ int main(int argc, char** argv) {
     if (table["all"].contains("perceive_10_objects_cpu_ms")) {
       std::cout << "10-object scenes: cpu ms " << table["all"]["perceive_10_objects_cpu_ms"].dump()
                 << "\n";
+    }
+    for (const char* key :
+         {"fuse_error_mm", "fuse_near_stand_error_mm", "stand_error_mm", "hole_error_mm"}) {
+      std::cout << key << ": " << table["all"][key].dump() << "\n";
+    }
+    std::cout << "worst fuses:\n";
+    for (const auto& w : table["all"]["worst_fuses"]) {
+      if (w["error_mm"].get<double>() < 1.5) break;
+      std::cout << "  " << w.dump() << "\n";
     }
     std::cout << "stage wall ms (median): " << table["all"]["stage_wall_ms_median"].dump() << "\n";
     std::cout << "model setup " << 1e3 * perceiver.setup_time() << " ms; scene generation failures "
