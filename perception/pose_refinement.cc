@@ -42,6 +42,19 @@ bool PoseRefinementOptions::IsValid(std::string* error) const {
   if (!(interior_band > 0.0)) return fail("interior_band", interior_band, "must be positive");
   if (interior_stride < 1) return fail("interior_stride", interior_stride, "must be >= 1");
   if (!(above_top_cut >= 0.0)) return fail("above_top_cut", above_top_cut, "must be >= 0 m");
+  if (!(top_band > 0.0 && top_band < 0.02)) {
+    return fail("top_band", top_band, "must be in (0, 0.02) m");
+  }
+  if (!(wall_sigma > 0.0)) return fail("wall_sigma", wall_sigma, "must be positive");
+  if (!(centre_fit_trim > 0.0)) {
+    return fail("centre_fit_trim", centre_fit_trim, "must be positive");
+  }
+  if (!(wall_min_height >= 0.0)) {
+    return fail("wall_min_height", wall_min_height, "must be >= 0 m");
+  }
+  if (centre_fit_iterations < 1) {
+    return fail("centre_fit_iterations", centre_fit_iterations, "must be >= 1");
+  }
   return true;
 }
 
@@ -168,6 +181,45 @@ class BucketNearestSearch : public pcl::search::KdTree<pcl::PointXYZ> {
 
 }  // namespace
 
+Eigen::Vector2d RefineCylinderCentre(const PoseRefinementOptions& options, double radius,
+                                     double height, const io::Points3& points,
+                                     const std::vector<int>& indices,
+                                     const Eigen::Vector2d& initial) {
+  Eigen::Vector2d c = initial;
+  // Weights are inverse variances: a top point's position on a uniform disc varies by r^2 / 4
+  // an axis, a wall point's radial residual by the sensor's noise.
+  const double top_weight = 4.0 / (radius * radius);
+  const double wall_weight = 1.0 / (options.wall_sigma * options.wall_sigma);
+  for (int iteration = 0; iteration < options.centre_fit_iterations; ++iteration) {
+    Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+    int top = 0;
+    for (const int i : indices) {
+      const Eigen::Vector2d d(points(i, 0) - c.x(), points(i, 1) - c.y());
+      const double rho = d.norm();
+      if (points(i, 2) >= height - options.top_band) {
+        if (rho > radius + options.centre_fit_trim) continue;
+        normal += top_weight * Eigen::Matrix2d::Identity();
+        rhs += top_weight * d;
+        ++top;
+      } else if (points(i, 2) > options.wall_min_height) {
+        const double residual = rho - radius;
+        if (std::abs(residual) > options.centre_fit_trim || rho < 1e-6) continue;
+        const Eigen::Vector2d u = d / rho;
+        normal += wall_weight * u * u.transpose();
+        rhs += wall_weight * residual * u;
+      }
+    }
+    // A wall alone fixes the centre only across the line of sight; the top is always in view
+    // of a camera above the tray, so without it something else was fitted.
+    if (top < 3 || std::abs(normal.determinant()) < 1e-12 * normal.squaredNorm()) return initial;
+    const Eigen::Vector2d step = normal.ldlt().solve(rhs);
+    c += step;
+    if (step.squaredNorm() < 1e-12) break;
+  }
+  return c;
+}
+
 struct PoseRefiner::Impl {
   struct Model {
     Cloud::Ptr cloud;
@@ -275,6 +327,20 @@ PoseFit PoseRefiner::Refine(const io::ObjectKind& kind, const io::Points3& point
   fit.pose.xy =
       initial.xy + Eigen::Vector2d(c * local.x() - s * local.y(), s * local.x() + c * local.y());
   fit.pose.yaw = cylinder ? 0.0 : initial.yaw + local_yaw;
+  if (cylinder && options_.cylinder_centre_fit) {
+    fit.pose.xy = RefineCylinderCentre(options_, 0.5 * kind.diameter, kind.height, points, indices,
+                                       fit.pose.xy);
+    // The quality below is of the final pose: the observation moved onto the model by it (a
+    // cylinder has no yaw).
+    const Eigen::Vector2d shift(
+        c * (fit.pose.xy.x() - initial.xy.x()) + s * (fit.pose.xy.y() - initial.xy.y()),
+        -s * (fit.pose.xy.x() - initial.xy.x()) + c * (fit.pose.xy.y() - initial.xy.y()));
+    for (std::size_t k = 0; k < aligned.size(); ++k) {
+      aligned[k].x = (*source)[k].x - static_cast<float>(shift.x());
+      aligned[k].y = (*source)[k].y - static_cast<float>(shift.y());
+      aligned[k].z = (*source)[k].z;
+    }
+  }
 
   // Fit quality against the model.
   std::vector<int> nn(1);

@@ -34,6 +34,15 @@ struct PoseRefinementOptions {
   // m; points of a stand's cluster higher than its top by this are parts in its holes and stay
   // out of the stand's fit.
   double above_top_cut = 0.005;
+  // A cylinder's (x, y) after ICP comes from a fit of its known radius (RefineCylinderCentre):
+  // points within top_band below its top or above it are its top disc, points between
+  // wall_min_height and the top band its wall.
+  bool cylinder_centre_fit = true;
+  double top_band = 0.004;         // m, about 1.5 depth steps of the sensor at 0.9 m
+  double wall_sigma = 0.0015;      // m, of a wall point's radial residual
+  double centre_fit_trim = 0.003;  // m beyond the disc or off the wall a point is an outlier
+  double wall_min_height = 0.005;  // m, below it the tray's noise joins the cluster
+  int centre_fit_iterations = 15;
 
   bool IsValid(std::string* error) const;
 };
@@ -47,6 +56,19 @@ struct PoseFit {
   double rmse = 0.0;          // m, of the inliers' distances to the model after the fit
   double inlier_share = 0.0;  // of the source points within final_correspondence of the model
 };
+
+// The centre (x, y) of an upright cylinder of radius `radius` and height `height` (the tray
+// frame, the kind's base on the tray) from its points, starting at `initial`. ICP matches a top
+// disc's points to the model disc below them, which pulls only where they cross its rim: with
+// 50 points on a 14 mm top and no wall in view the centre may slide by 2 mm. Here each top point
+// counts as a sample of a uniform disc (its mean is the centre, variance r^2 / 4 an axis) and
+// each wall point by its radial residual (sigma wall_sigma), jointly weighted least squares by
+// Gauss-Newton; points beyond the disc or off the wall by centre_fit_trim are left out at each
+// step (a neighbour's or the tray's stray points). Returns `initial` when too few points remain.
+Eigen::Vector2d RefineCylinderCentre(const PoseRefinementOptions& options, double radius,
+                                     double height, const io::Points3& points_in_tray,
+                                     const std::vector<int>& indices,
+                                     const Eigen::Vector2d& initial);
 
 // Refines a planar pose with PCL's IterativeClosestPoint, whose transformation estimate is
 // restricted to (x, y, yaw) by pcl::registration::TransformationEstimation2D: the resting-on-

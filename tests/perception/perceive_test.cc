@@ -7,6 +7,8 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "datasets/scene_generator.h"
+#include "hw/cell.h"
 #include "hw/render.h"
 #include "io/error.h"
 #include "io/manifest.h"
@@ -144,6 +146,57 @@ TEST(Perceive, ExactDepthGivesSubMillimetrePoses) {
   const SceneComparison c = CompareScenes(truth, detected, ReferenceCell().catalogue);
   EXPECT_EQ(c.kind_correct, 6);
   for (const ObjectMatch& m : c.matches) EXPECT_LT(m.distance, 0.001) << truth.objects[m.truth].id;
+}
+
+// `bodyspace scene --kind scattered --seed 4`, rendered with seed 4: a fuse beside a stand whose
+// top (50 points, no wall in view) ICP placed 2.4 mm off, more than the gripper centres.
+TEST(Perceive, FuseCentresComeFromTheirTopDiscUnderNoise) {
+  datasets::SceneOptions so;
+  so.kind = datasets::LayoutKind::kScattered;
+  so.seed = 4;
+  io::Scene truth;
+  ASSERT_TRUE(datasets::GenerateScene(hw::Cell::Load(), so, &truth).success);
+  PerceptionSummary summary;
+  const io::Scene detected = Perceive(Render(truth, 4), &summary);
+  const SceneComparison c = CompareScenes(truth, detected, ReferenceCell().catalogue);
+  EXPECT_EQ(c.kind_correct, c.truth_objects) << summary.FullReport();
+  for (const ObjectMatch& m : c.matches) {
+    const io::SceneObject& t = truth.objects[static_cast<std::size_t>(m.truth)];
+    if (t.kind.rfind("fuse", 0) == 0) EXPECT_LT(m.distance, 0.0015) << t.id;
+  }
+}
+
+TEST(Perceive, CylinderCentreFitIgnoresANeighboursPoints) {
+  // A 14 mm top disc on a 1 mm grid 51 mm up, a near wall, and a neighbour's edge 40 mm up.
+  std::vector<Eigen::Vector3d> pts;
+  const Eigen::Vector2d centre(0.1003, -0.0502);
+  for (double x = -0.007; x <= 0.007; x += 0.001) {
+    for (double y = -0.007; y <= 0.007; y += 0.001) {
+      if (x * x + y * y <= 0.007 * 0.007) pts.emplace_back(centre.x() + x, centre.y() + y, 0.051);
+    }
+  }
+  const std::size_t top = pts.size();
+  for (double a = -1.0; a <= 1.0; a += 0.1) {
+    for (double z = 0.01; z < 0.045; z += 0.003) {
+      pts.emplace_back(centre.x() + 0.007 * std::cos(a), centre.y() + 0.007 * std::sin(a), z);
+    }
+  }
+  for (double y = -0.01; y <= 0.01; y += 0.001) {
+    pts.emplace_back(centre.x() - 0.0085, centre.y() + y, 0.040);
+  }
+  io::Points3 points(static_cast<Eigen::Index>(pts.size()), 3);
+  std::vector<int> indices;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    points.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
+    indices.push_back(static_cast<int>(i));
+  }
+  const Eigen::Vector2d fitted = RefineCylinderCentre(
+      PoseRefinementOptions{}, 0.007, 0.051, points, indices, centre + Eigen::Vector2d(0.002, 0.0));
+  EXPECT_LT((fitted - centre).norm(), 2e-4);
+  // Without its top a cylinder's centre is not fixed: the start is kept.
+  const std::vector<int> wall(indices.begin() + static_cast<std::ptrdiff_t>(top), indices.end());
+  EXPECT_EQ(RefineCylinderCentre(PoseRefinementOptions{}, 0.007, 0.051, points, wall, centre),
+            centre);
 }
 
 TEST(Perceive, PointsThatShowNoTrayAreAnError) {
