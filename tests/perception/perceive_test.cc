@@ -162,7 +162,9 @@ TEST(Perceive, FuseCentresComeFromTheirTopDiscUnderNoise) {
   EXPECT_EQ(c.kind_correct, c.truth_objects) << summary.FullReport();
   for (const ObjectMatch& m : c.matches) {
     const io::SceneObject& t = truth.objects[static_cast<std::size_t>(m.truth)];
-    if (t.kind.rfind("fuse", 0) == 0) EXPECT_LT(m.distance, 0.0015) << t.id;
+    if (t.kind.rfind("fuse", 0) == 0) {
+      EXPECT_LT(m.distance, 0.0015) << t.id;
+    }
   }
 }
 
