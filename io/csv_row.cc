@@ -14,6 +14,25 @@ std::string_view TrimField(std::string_view s) {
   return s;
 }
 
+std::string CsvWhere(const std::string& source, int line) {
+  return source + ":" + std::to_string(line);
+}
+
+void ReadCsvHeader(std::istream& in, std::string_view header, const std::string& source,
+                   const std::string& rows, int* line_no) {
+  std::string line;
+  while (std::getline(in, line)) {
+    ++*line_no;
+    const std::string_view t = TrimField(line);
+    if (t.empty()) continue;
+    Require(t == header, CsvWhere(source, *line_no),
+            "expected the header \"" + std::string(header) + "\", got \"" + std::string(t) + "\"");
+    return;
+  }
+  throw Error(source + ": empty file: expected the header \"" + std::string(header) + "\" and " +
+              rows);
+}
+
 void ParseCsvNumbers(std::string_view row, std::span<const char* const> names,
                      const std::string& where, CsvNumbers* out) {
   const int columns = static_cast<int>(names.size());

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <istream>
 #include <span>
 #include <string>
 #include <string_view>
@@ -9,6 +10,16 @@ namespace bodyspace::io {
 
 // `s` without surrounding blanks and a trailing '\r' (files written on Windows).
 std::string_view TrimField(std::string_view s);
+
+// "source:line", how every CSV reader names where a problem is.
+std::string CsvWhere(const std::string& source, int line);
+
+// Reads up to the first non-blank line of `in` and requires it to be `header` (after
+// TrimField); `line_no` counts the lines read. Throws Error naming `source` (and the line):
+// "empty file: expected the header ... and <rows>" without one, "expected the header ..., got
+// ..." for another.
+void ReadCsvHeader(std::istream& in, std::string_view header, const std::string& source,
+                   const std::string& rows, int* line_no);
 
 // One row of a numeric CSV file: exactly names.size() comma-separated fields, each a whole,
 // finite number. Throws Error prefixed with `where` (file:line) naming the column otherwise.

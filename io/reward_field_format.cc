@@ -18,10 +18,6 @@ namespace {
 
 constexpr const char* kHeader = "reward";
 
-std::string Where(const std::string& source, int line) {
-  return source + ":" + std::to_string(line);
-}
-
 // std::to_string's six decimals would print a reward of 1e-9 as 0.
 std::string Number(double v) {
   std::ostringstream s;
@@ -55,26 +51,14 @@ void WriteRewardValues(std::ostream& out, const Eigen::VectorXd& rewards) {
 Eigen::VectorXd ReadRewardValues(std::istream& in, const std::string& source) {
   std::string line;
   int line_no = 0;
-  bool have_header = false;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const std::string_view t = TrimField(line);
-    if (t.empty()) continue;
-    Require(t == kHeader, Where(source, line_no),
-            std::string("expected the header \"") + kHeader + "\", got \"" + std::string(t) + "\"");
-    have_header = true;
-    break;
-  }
-  Require(have_header, source,
-          std::string("empty file: expected the header \"") + kHeader +
-              "\" and one row per neuron of the space map");
+  ReadCsvHeader(in, kHeader, source, "one row per neuron of the space map", &line_no);
   static constexpr std::array<const char*, 1> kColumns = {kHeader};
   std::vector<double> values;
   CsvNumbers row;
   while (std::getline(in, line)) {
     ++line_no;
     if (TrimField(line).empty()) continue;
-    const std::string where = Where(source, line_no);
+    const std::string where = CsvWhere(source, line_no);
     ParseCsvNumbers(line, kColumns, where, &row);
     Require(row.values[0] >= 0.0, where,
             "reward " + std::string(row.fields[0]) + " is negative (rewards are >= 0)");

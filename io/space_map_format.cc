@@ -97,17 +97,7 @@ Points3 ReadSpaceMapNodes(std::istream& in, const std::string& source) {
   std::string line;
   int line_no = 0;
   // Header: the format tag of the CSV.
-  bool have_header = false;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const std::string_view t = TrimField(line);
-    if (t.empty()) continue;
-    Require(t == "x,y,z", Where(source, line_no),
-            "expected the header \"x,y,z\", got \"" + std::string(t) + "\"");
-    have_header = true;
-    break;
-  }
-  Require(have_header, source, "empty file: expected the header \"x,y,z\" and one row per neuron");
+  ReadCsvHeader(in, "x,y,z", source, "one row per neuron", &line_no);
   std::vector<Eigen::Vector3d> rows;
   while (std::getline(in, line)) {
     ++line_no;
