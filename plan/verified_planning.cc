@@ -59,17 +59,16 @@ VerifiedPlan VerifyByReplanning(const hw::Cell& cell, const io::Scene& scene,
       out.verified = true;
       break;
     }
-    const io::SimViolation* first = out.verification.FirstViolation();
+    const io::SimViolation* v = out.verification.FirstViolation();
+    const SubTask* culprit = v != nullptr ? ViolatingSubTask(out.plan, *v) : nullptr;
     // Serialising keeps arms apart; it cannot cure what one arm does alone (a carried part
-    // touching a stand, a grasp off its part), which the targeted policy drops straight away.
-    const bool between_arms =
-        first == nullptr || first->kind == io::ViolationKind::kArmArm ||
-        first->kind == io::ViolationKind::kDeadlock;
-    if (!conservative && (between_arms || !exclude_placements_first)) {
+    // touching a stand, a grasp off its part), which the targeted policy drops straight away
+    // when it can tell whose it is.
+    const bool between_arms = v == nullptr || v->kind == io::ViolationKind::kArmArm ||
+                              v->kind == io::ViolationKind::kDeadlock;
+    if (!conservative && (between_arms || !exclude_placements_first || culprit == nullptr)) {
       conservative = true;
     } else {
-      const io::SimViolation* v = first;
-      const SubTask* culprit = v != nullptr ? ViolatingSubTask(out.plan, *v) : nullptr;
       if (culprit == nullptr) {
         out.attempts.push_back(record);
         break;
