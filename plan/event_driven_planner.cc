@@ -100,7 +100,8 @@ struct Hole {
   io::HoleInWorld geometry;
   std::string accepts;
   int stand = -1;
-  bool taken = false;  // filled in the scene or claimed by a planned sub-task
+  bool taken = false;          // filled in the scene or claimed by a planned sub-task
+  std::vector<double> reward;  // per arm, its reward field at the hole's top
 };
 
 struct Stand {
@@ -108,6 +109,7 @@ struct Stand {
   std::string accepts;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   std::vector<int> holes;
+  std::vector<double> reward;  // per arm, its reward field at the centre
   int Taken(const std::vector<Hole>& all) const {
     int n = 0;
     for (int h : holes) n += all[h].taken ? 1 : 0;
@@ -183,6 +185,14 @@ class Session {
         p.position = o.position;
         parts_.push_back(p);
       }
+    }
+    // The fields are fixed for the session and every hole ranking asks for them: looked up
+    // once (a best-matching unit is a search over the whole map).
+    for (int a = 0; a < n; ++a) {
+      const learn::RewardField& reward = space.models(a).reward;
+      const learn::SpaceMap& map = space.models(a).map;
+      for (Hole& h : holes_) h.reward.push_back(reward.At(map, h.geometry.top));
+      for (Stand& st : stands_) st.reward.push_back(reward.At(map, st.centre));
     }
   }
 
@@ -664,13 +674,11 @@ class Session {
     }
     std::sort(started.begin(), started.end(),
               [&](int x, int y) { return stands_[x].Taken(holes_) > stands_[y].Taken(holes_); });
-    const learn::RewardField& reward = space_.models(a).reward;
-    const learn::SpaceMap& map = space_.models(a).map;
     std::sort(fresh.begin(), fresh.end(), [&](int x, int y) {
       if (stands_[x].holes.size() != stands_[y].holes.size()) {
         return stands_[x].holes.size() < stands_[y].holes.size();
       }
-      return reward.At(map, stands_[x].centre) > reward.At(map, stands_[y].centre);
+      return stands_[x].reward[a] > stands_[y].reward[a];
     });
     std::vector<int> out;
     auto add = [&](int s, std::vector<int>* to) {
@@ -686,9 +694,8 @@ class Session {
       add(s, remaining - open_in_started >= size ? &out : fallback);
     }
     if (options_.holes_by_reward) {
-      std::stable_sort(out.begin(), out.end(), [&](int x, int y) {
-        return reward.At(map, holes_[x].geometry.top) > reward.At(map, holes_[y].geometry.top);
-      });
+      std::stable_sort(out.begin(), out.end(),
+                       [&](int x, int y) { return holes_[x].reward[a] > holes_[y].reward[a]; });
     }
     return out;
   }
