@@ -24,7 +24,7 @@ RewardSource RewardSourceFromString(const std::string& name) {
 }
 
 learn::RewardField LoadLearntReward(const std::string& arm, const std::filesystem::path& arm_dir,
-                                    const learn::SpaceMap& map) {
+                                    const learn::SpaceMap& map, io::Manifest* manifest_out) {
   const std::filesystem::path dir = arm_dir / "reward";
   const std::filesystem::path space = arm_dir / "space";
   const std::string again = "; run `bodyspace learn-reward` again";
@@ -62,6 +62,7 @@ learn::RewardField LoadLearntReward(const std::string& arm, const std::filesyste
                 " was learnt on another map: it records space map manifest " + recorded + " but " +
                 (space / io::kManifestFileName).string() + " is " + current + again);
   }
+  if (manifest_out != nullptr) *manifest_out = std::move(manifest);
   return learn::RewardField(std::move(values));
 }
 

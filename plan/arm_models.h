@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "hw/cell.h"
+#include "io/manifest.h"
 #include "learn/body_model.h"
 #include "learn/reward_field.h"
 #include "learn/space_map.h"
@@ -39,8 +40,9 @@ ArmModels MakeArmModels(const hw::Arm& arm, learn::BodyModel body, learn::SpaceM
 // space map ARM_DIR/space it must have been learnt on (`map`, already loaded from there): the
 // same neuron count and the digest of that map artifact's manifest. Throws Error naming the arm
 // and the paths when the field is missing, broken or learnt on another map.
+// `manifest` receives the field's manifest when not null.
 learn::RewardField LoadLearntReward(const std::string& arm, const std::filesystem::path& arm_dir,
-                                    const learn::SpaceMap& map);
+                                    const learn::SpaceMap& map, io::Manifest* manifest = nullptr);
 
 // Loads MODELS_DIR/<arm>/body (a body-model artifact) and MODELS_DIR/<arm>/space (a space-map
 // artifact) for every arm of the cell, in the cell's order; with RewardSource::kLearnt also

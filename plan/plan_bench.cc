@@ -223,29 +223,31 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       neural ? LoadArmModels(cell, options.models_dir) : std::vector<ArmModels>{};
   std::unique_ptr<PlanningSpace> space;
   if (neural) space = std::make_unique<PlanningSpace>(cell, models);
-  const std::vector<ArmModels> learnt_models =
-      options.learnt_reward ? LoadArmModels(cell, options.models_dir, {}, RewardSource::kLearnt)
-                            : std::vector<ArmModels>{};
+  // The same body models and maps with the learnt fields (read once, not the models again).
+  // Layouts the fields were learnt on are not unseen: say so.
+  std::vector<ArmModels> learnt_models;
   std::unique_ptr<PlanningSpace> learnt_space;
-  if (options.learnt_reward) learnt_space = std::make_unique<PlanningSpace>(cell, learnt_models);
-  // Layouts the learnt fields were learnt on are not unseen: say so.
   std::string learnt_seen;
   if (options.learnt_reward) {
     const unsigned last = options.first_seed + static_cast<unsigned>(options.seeds) - 1;
-    for (const hw::Arm& arm : cell.arms()) {
-      const io::Manifest m = io::ReadAndVerifyArtifact(
-          std::filesystem::path(options.models_dir) / arm.name() / "reward", "reward-field");
-      if (!m.metrics.contains("layout_seeds") || !m.metrics["layout_seeds"].is_array() ||
-          m.metrics["layout_seeds"].size() != 2)
-        continue;
-      const auto lo = m.metrics["layout_seeds"][0].get<unsigned>();
-      const auto hi = m.metrics["layout_seeds"][1].get<unsigned>();
+    learnt_models = models;
+    for (ArmModels& m : learnt_models) {
+      io::Manifest manifest;
+      m.reward = LoadLearntReward(m.arm, std::filesystem::path(options.models_dir) / m.arm, m.map,
+                                  &manifest);
+      const nlohmann::json seeds = manifest.metrics.is_object()
+                                       ? manifest.metrics.value("layout_seeds", nlohmann::json())
+                                       : nlohmann::json();
+      if (!seeds.is_array() || seeds.size() != 2) continue;
+      const auto lo = seeds[0].get<unsigned>(), hi = seeds[1].get<unsigned>();
       if (lo <= last && options.first_seed <= hi) {
-        learnt_seen = arm.name() + "'s field was learnt on layout seeds " + std::to_string(lo) +
-                      "-" + std::to_string(hi) + ", which overlap the bench's";
+        learnt_seen = m.arm + "'s field was learnt on layout seeds " + std::to_string(lo) + "-" +
+                      std::to_string(hi) + ", which overlap the bench's";
       }
     }
+    learnt_space = std::make_unique<PlanningSpace>(cell, learnt_models);
   }
+
   io::ArtifactWriter writer(options.out_dir, "bench-plan", options.overwrite);
 
   std::unique_ptr<perception::Perceiver> perceiver;
