@@ -126,10 +126,8 @@ RewardLearningResult RunLearnRewardStage(const LearnRewardStageOptions& options)
     if (options.figures) {
       std::filesystem::create_directories(w.PathFor("figures"));
       curve->SavePng(w.PathFor("figures/learning_curve.png").string());
-      const learn::RewardField default_field = learn::RewardField::Default(
-          models[a].map, arm.world_from_base.translation().y(), lo.default_field);
       learn::SaveRewardFieldsPng(
-          models[a].map, {{"default", default_field}, {"learnt", result.fields[a]}},
+          models[a].map, {{"default", result.defaults[a]}, {"learnt", result.fields[a]}},
           "reward field of " + arm.name(), w.PathFor("figures/fields.png").string());
     }
     const std::filesystem::path arm_dir = std::filesystem::path(options.models_dir) / arm.name();

@@ -22,21 +22,16 @@ using io::Median;
 learn::Points3 PlacesOf(const hw::Cell& cell, const io::Scene& scene) {
   std::vector<Eigen::Vector3d> places;
   const io::Catalogue& catalogue = cell.catalogue();
-  const io::ObjectKind* some_part = nullptr;
   for (const io::SceneObject& o : scene.objects) {
     const io::ObjectKind& kind = catalogue.Get(o.kind);
-    if (kind.IsStand()) continue;
-    places.push_back(datasets::GraspPoint(o, kind));
-    some_part = &kind;
-  }
-  for (const io::SceneObject& o : scene.objects) {
-    const io::ObjectKind& kind = catalogue.Get(o.kind);
-    if (!kind.IsStand()) continue;
-    for (const io::HoleInWorld& h : io::HolesOf(o, kind)) {
-      const io::ObjectKind* part = catalogue.Find(kind.accepts);
-      if (part == nullptr) part = some_part;
-      places.push_back(part != nullptr ? datasets::InsertionPoint(h, *part) : h.top);
+    if (!kind.IsStand()) {
+      places.push_back(datasets::GraspPoint(o, kind));
+      continue;
     }
+    // Every stand accepts a kind of the catalogue (the cell reader checks).
+    const io::ObjectKind& part = catalogue.Get(kind.accepts);
+    for (const io::HoleInWorld& h : io::HolesOf(o, kind))
+      places.push_back(datasets::InsertionPoint(h, part));
   }
   learn::Points3 p(static_cast<Eigen::Index>(places.size()), 3);
   for (std::size_t k = 0; k < places.size(); ++k) p.row(static_cast<Eigen::Index>(k)) = places[k];
@@ -158,6 +153,7 @@ RewardLearningResult LearnRewardFields(const hw::Cell& cell, const std::vector<A
     result.start.push_back(models[a].reward);
     copies[kDefault][a].reward = learn::RewardField::Default(
         models[a].map, cell.arms()[a].world_from_base.translation().y(), options.default_field);
+    result.defaults.push_back(copies[kDefault][a].reward);
   }
   // The default field's outcome per layout, for layouts that come round again.
   struct Outcome {
@@ -207,20 +203,18 @@ RewardLearningResult LearnRewardFields(const hw::Cell& cell, const std::vector<A
       outcome[r].assemblies = v.verified ? v.verification.report.assemblies_completed : 0;
       if (r == kDefault) default_outcomes[episode.seed] = outcome[r];
     }
-    double cost[kRuns];
-    for (int r = 0; r < kRuns; ++r) cost[r] = outcome[r].cost;
     episode.default_makespan = outcome[kDefault].makespan;
     episode.learnt_makespan = outcome[kLearnt].makespan;
     episode.default_assemblies = outcome[kDefault].assemblies;
     episode.learnt_assemblies = outcome[kLearnt].assemblies;
-    episode.default_cost = cost[kDefault];
-    episode.learnt_cost = cost[kLearnt];
-    episode.plus_cost = cost[kPlus];
-    episode.minus_cost = cost[kMinus];
+    episode.default_cost = outcome[kDefault].cost;
+    episode.learnt_cost = outcome[kLearnt].cost;
+    episode.plus_cost = outcome[kPlus].cost;
+    episode.minus_cost = outcome[kMinus].cost;
     // Relative to the learnt field's makespan on this layout, so short and long layouts weigh
     // alike; clipped, so one probe that lost an assembly does not throw the field across the map.
     const double scale = std::max(episode.learnt_makespan, 1.0);
-    episode.advantage = std::clamp((cost[kMinus] - cost[kPlus]) / scale, -1.0, 1.0);
+    episode.advantage = std::clamp((episode.minus_cost - episode.plus_cost) / scale, -1.0, 1.0);
     for (std::size_t a = 0; a < models.size(); ++a)
       learners[a].Learn(episode.advantage, involvement[a]);
     result.episodes.push_back(episode);

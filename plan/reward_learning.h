@@ -65,8 +65,9 @@ enum class RewardLearningStatus { kNotRun, kSuccess, kInvalidOptions };
 struct RewardLearningResult {
   RewardLearningStatus status = RewardLearningStatus::kNotRun;
   std::string message;
-  std::vector<learn::RewardField> fields;  // learnt, in the cell's arm order
-  std::vector<learn::RewardField> start;   // the fields learning started from
+  std::vector<learn::RewardField> fields;    // learnt, in the cell's arm order
+  std::vector<learn::RewardField> start;     // the fields learning started from
+  std::vector<learn::RewardField> defaults;  // the default fields the curve compares with
   std::vector<RewardEpisode> episodes;
   double wall_time = 0.0;  // s
 
