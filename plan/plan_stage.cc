@@ -149,7 +149,7 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
     writer.AddInput(arm.name() + "/body", dir / "body");
     writer.AddInput(arm.name() + "/space", dir / "space");
     if (options.reward == RewardSource::kLearnt)
-      writer.AddInput("reward:" + arm.name(), dir / "reward");
+      writer.AddInput(arm.name() + "/reward", dir / "reward");
   }
   io::Manifest& m = writer.manifest();
   m.producer.options = {{"strategy", ToString(options.strategy)},

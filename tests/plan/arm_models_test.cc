@@ -16,17 +16,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// MODELS_DIR/<arm>/reward as `bodyspace learn-reward` writes it, learnt on the map artifact
-// whose manifest digest is `space_sha256`.
-void WriteReward(const std::filesystem::path& arm_dir, const Eigen::VectorXd& values,
-                 const std::string& space_sha256) {
-  io::ArtifactWriter writer(arm_dir / "reward", io::kRewardFieldKind, true);
-  io::WriteRewardFieldFiles(writer.PathFor(io::kRewardFieldFile).parent_path(), values);
-  writer.manifest().metrics = {{"format", io::kRewardFieldFormat},
-                               {"neurons", values.size()},
-                               {"space_map_manifest_sha256", space_sha256}};
-  writer.Commit();
-}
+using testing::WriteRewardArtifact;
 
 // A field unlike the default one: it rises with the neuron index, so no arm's side wins.
 Eigen::VectorXd RisingField(int neurons) {
@@ -51,8 +41,8 @@ class LearntRewardTest : public ::testing::Test {
   // Every arm's field learnt on its current map.
   void WriteRisingFields() const {
     for (const ArmModels& m : testing::Reference().models) {
-      WriteReward(arm_dir(m.arm), RisingField(m.map.num_neurons()),
-                  io::ArtifactManifestSha256(arm_dir(m.arm) / "space"));
+      WriteRewardArtifact(arm_dir(m.arm), RisingField(m.map.num_neurons()),
+                          io::ArtifactManifestSha256(arm_dir(m.arm) / "space"));
     }
   }
 
@@ -95,8 +85,8 @@ TEST_F(LearntRewardTest, FieldWithAnotherNeuronCountIsOfAnotherMap) {
   const ArmModels& tx = testing::Reference().models[1];
   ASSERT_EQ(tx.arm, "tx90l");
   const int n = tx.map.num_neurons();
-  WriteReward(arm_dir("tx90l"), RisingField(n + 1),
-              io::ArtifactManifestSha256(arm_dir("tx90l") / "space"));
+  WriteRewardArtifact(arm_dir("tx90l"), RisingField(n + 1),
+                      io::ArtifactManifestSha256(arm_dir("tx90l") / "space"));
   const std::string e = LoadError(models(), RewardSource::kLearnt);
   EXPECT_THAT(e, HasSubstr("arm tx90l: reward field " + (arm_dir("tx90l") / "reward").string()));
   EXPECT_THAT(e, HasSubstr("has " + std::to_string(n + 1) + " neurons but the space map " +

@@ -19,6 +19,7 @@
 #include "hw/cell.h"
 #include "io/body_model_format.h"
 #include "io/manifest.h"
+#include "io/reward_field_format.h"
 #include "io/sha256.h"
 #include "io/space_map_format.h"
 #include "learn/body_training.h"
@@ -121,6 +122,18 @@ inline void WriteModelsDir(const std::filesystem::path& dir, const std::vector<A
     writer.manifest().metrics = {{"format", io::kSpaceMapFormat}, {"arm", m.arm}};
     writer.Commit();
   }
+}
+
+// MODELS_DIR/<arm>/reward as `bodyspace learn-reward` writes it, learnt on the map artifact
+// whose manifest digest is `space_sha256`.
+inline void WriteRewardArtifact(const std::filesystem::path& arm_dir, const Eigen::VectorXd& values,
+                                const std::string& space_sha256) {
+  io::ArtifactWriter writer(arm_dir / "reward", io::kRewardFieldKind, true);
+  io::WriteRewardFieldFiles(writer.PathFor(io::kRewardFieldFile).parent_path(), values);
+  writer.manifest().metrics = {{"format", io::kRewardFieldFormat},
+                               {"neurons", values.size()},
+                               {"space_map_manifest_sha256", space_sha256}};
+  writer.Commit();
 }
 
 struct ReferenceFixture {

@@ -15,6 +15,7 @@
 #include "io/space_map_format.h"
 #include "io/val3_writer.h"
 #include "tests/io/test_dir.h"
+#include "tests/plan/layout.h"
 #include "tests/plan/plan_fixture.h"
 
 namespace bodyspace::plan {
@@ -24,11 +25,7 @@ TEST(PlanStage, WritesAVerifiedProgramAndEveryRobotFormat) {
   const auto& f = testing::Reference();
   bodyspace::testing::TestDir dir;
   testing::WriteModelsDir(dir.path() / "models", f.models);
-  datasets::SceneOptions so;
-  so.kind = datasets::LayoutKind::kStructured;
-  so.seed = 107;
-  io::Scene scene;
-  ASSERT_TRUE(datasets::GenerateScene(f.cell, so, &scene).success);
+  const io::Scene scene = testing::Layout(f.cell, datasets::LayoutKind::kStructured, 107);
   io::WriteScene(dir / "scene.json", scene);
 
   PlanStageOptions o;
@@ -89,11 +86,7 @@ TEST(PlanStage, LearntRewardIsAnInputOfThePlan) {
   bodyspace::testing::TestDir dir;
   const std::filesystem::path models = dir.path() / "models";
   testing::WriteModelsDir(models, f.models);
-  datasets::SceneOptions so;
-  so.kind = datasets::LayoutKind::kStructured;
-  so.seed = 107;
-  io::Scene scene;
-  ASSERT_TRUE(datasets::GenerateScene(f.cell, so, &scene).success);
+  const io::Scene scene = testing::Layout(f.cell, datasets::LayoutKind::kStructured, 107);
   io::WriteScene(dir / "scene.json", scene);
   PlanStageOptions o;
   o.models_dir = models.string();
@@ -113,21 +106,15 @@ TEST(PlanStage, LearntRewardIsAnInputOfThePlan) {
   EXPECT_FALSE(std::filesystem::exists(o.out_dir));
   // The default fields, stored as learnt ones: the manifest says which fields the plan used.
   for (const ArmModels& m : f.models) {
-    io::ArtifactWriter writer(models / m.arm / "reward", io::kRewardFieldKind, false);
-    io::WriteRewardFieldFiles(writer.PathFor(io::kRewardFieldFile).parent_path(),
-                              m.reward.values());
-    writer.manifest().metrics = {
-        {"format", io::kRewardFieldFormat},
-        {"neurons", m.reward.size()},
-        {"space_map_manifest_sha256", io::ArtifactManifestSha256(models / m.arm / "space")}};
-    writer.Commit();
+    testing::WriteRewardArtifact(models / m.arm, m.reward.values(),
+                                 io::ArtifactManifestSha256(models / m.arm / "space"));
   }
   const VerifiedPlan v = RunPlanStage(o);
   ASSERT_TRUE(v.verified) << v.BriefReport();
   const io::Manifest manifest = io::ReadAndVerifyArtifact(o.out_dir, "plan");
   EXPECT_EQ(manifest.producer.options["reward"], "learnt");
   for (const ArmModels& m : f.models) {
-    const std::string role = "reward:" + m.arm;
+    const std::string role = m.arm + "/reward";
     const auto input = std::find_if(manifest.inputs.begin(), manifest.inputs.end(),
                                     [&](const io::ManifestInput& i) { return i.role == role; });
     ASSERT_NE(input, manifest.inputs.end()) << role;
