@@ -446,16 +446,18 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       makespans[kname].push_back(ms);
       ratios[name].insert(ratios[name].end(), ratio.begin(), ratio.end());
     }
+    // Seeds on which `strategy` completed fewer stands than `other`.
+    auto seeds_fewer = [&](const std::string& strategy, const std::string& other) {
+      int below = 0;
+      for (const auto& [seed, c] : completed_by[strategy]) {
+        if (completed_by[other].count(seed) && c < completed_by[other][seed]) ++below;
+      }
+      return below;
+    };
     // The floors of issue 8 for this kind.
     if (per.contains("neural")) {
       nlohmann::json floors = nlohmann::json::object();
-      auto seeds_below = [&](const std::string& other) {
-        int below = 0;
-        for (const auto& [seed, c] : completed_by["neural"]) {
-          if (completed_by[other].count(seed) && c < completed_by[other][seed]) ++below;
-        }
-        return below;
-      };
+      auto seeds_below = [&](const std::string& other) { return seeds_fewer("neural", other); };
       floors["completes_as_many_as_engineered"] =
           per.contains("engineered") ? nlohmann::json(seeds_below("engineered") == 0)
                                      : nlohmann::json();
@@ -488,10 +490,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
     }
     // Issue 12's floors: the learnt field against the default one on the same scenes.
     if (per.contains("neural") && per.contains("learnt")) {
-      int fewer = 0;
-      for (const auto& [seed, c] : completed_by["learnt"]) {
-        if (completed_by["neural"].count(seed) && c < completed_by["neural"][seed]) ++fewer;
-      }
+      const int fewer = seeds_fewer("learnt", "neural");
       std::vector<double> paired;
       for (const PlanBenchRun& l : summary.runs) {
         if (l.kind != kname || l.strategy != "learnt" || !l.verified) continue;
