@@ -23,8 +23,20 @@ int main(int argc, char** argv) {
         app.add_option("--speed-override", o.babble.speed_override,
                        "fraction of the joint velocity limits")
             ->capture_default_str();
-        app.add_option("--tracking-noise", o.babble.tracking_noise,
-                       "sigma (m) of Gaussian noise on the recorded tool points")
+        app.add_option("--tracker-noise", o.babble.tracker.noise,
+                       "tracker: sigma (m) of Gaussian noise per axis on the measured tool points")
+            ->capture_default_str();
+        app.add_option("--tracker-frame-shift", o.babble.tracker.frame_shift,
+                       "tracker: sigma (m) of its registration error to the world frame")
+            ->capture_default_str();
+        app.add_option("--tracker-frame-turn", o.babble.tracker.frame_turn,
+                       "tracker: sigma (rad) of its registration error's rotation, per axis")
+            ->capture_default_str();
+        app.add_option("--tracker-lost", o.babble.tracker.lost_share,
+                       "tracker: share of samples it loses")
+            ->capture_default_str();
+        app.add_option("--encoder-resolution", o.babble.tracker.encoder_resolution,
+                       "record joints quantised to this many rad per count (0: exact)")
             ->capture_default_str();
         app.add_option("--min-z", o.babble.volume.min_z, "babbling volume bottom (m above the tray)")
             ->capture_default_str();

@@ -78,7 +78,11 @@ nlohmann::json OptionsToJson(const BabbleStageOptions& o, const std::string& cel
     j["volume"]["min_xy_m"] = {b.volume.min_xy->x(), b.volume.min_xy->y()};
     j["volume"]["max_xy_m"] = {b.volume.max_xy->x(), b.volume.max_xy->y()};
   }
-  j["tracking_noise_m"] = b.tracking_noise;
+  j["tracker"] = {{"noise_m", b.tracker.noise},
+                  {"frame_shift_m", b.tracker.frame_shift},
+                  {"frame_turn_rad", b.tracker.frame_turn},
+                  {"lost_share", b.tracker.lost_share},
+                  {"encoder_resolution_rad", b.tracker.encoder_resolution}};
   j["table_clearance_m"] = b.table_clearance;
   j["goal_in_volume_share"] = b.goal_in_volume_share;
   return j;
@@ -146,7 +150,7 @@ BabbleSummary DryRun(const hw::Cell& cell, const BabbleStageOptions& options) {
   }
   out << "; points planned from the home of " << arm.name()
       << " (a real run starts from where the arm stands)\n";
-  hw::SimulatedArmDriver simulated(arm);
+  hw::SimulatedArmDriver simulated(cell.true_arm(options.babble.arm));
   DriverBabbleOptions real = options.real;
   real.dry_run = true;
   real.dry_run_out = &out;

@@ -33,14 +33,29 @@ bool BabbleOptions::IsValid(std::string* error) const {
   if (volume.min_xy && ((*volume.max_xy - *volume.min_xy).minCoeff() <= 0.0)) {
     return fail("volume: max_xy must exceed min_xy");
   }
-  if (!(tracking_noise >= 0.0 && tracking_noise < 0.1)) {
-    return fail("tracking_noise: must be in [0, 0.1) m");
+  if (std::string tracker_error; !tracker.IsValid(&tracker_error)) {
+    return fail("tracker." + tracker_error);
   }
   if (!(table_clearance >= 0.0)) return fail("table_clearance: must be >= 0 m");
   if (!(goal_in_volume_share >= 0.0 && goal_in_volume_share <= 1.0)) {
     return fail("goal_in_volume_share: must be in [0, 1]");
   }
   if (max_goal_draws < 1) return fail("max_goal_draws: must be >= 1");
+  return true;
+}
+
+bool TrackerOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error != nullptr) *error = what;
+    return false;
+  };
+  if (!(noise >= 0.0 && noise <= 0.005)) return fail("noise: must be in [0, 0.005] m");
+  if (!(frame_shift >= 0.0 && frame_shift <= 0.01)) return fail("frame_shift: must be in [0, 0.01] m");
+  if (!(frame_turn >= 0.0 && frame_turn <= 0.01)) return fail("frame_turn: must be in [0, 0.01] rad");
+  if (!(lost_share >= 0.0 && lost_share < 0.5)) return fail("lost_share: must be in [0, 0.5)");
+  if (!(encoder_resolution >= 0.0 && encoder_resolution <= 1e-2)) {
+    return fail("encoder_resolution: must be in [0, 0.01] rad");
+  }
   return true;
 }
 
@@ -170,7 +185,9 @@ BabbleSummary RunBabble(const hw::Cell& cell, const BabbleOptions& options, io::
     summary.message = "no arm \"" + options.arm + "\" in the cell (it has: " + known + ")";
     return summary;
   }
+  // Decisions on the arm as described, measurements of the arm as built.
   const hw::Arm& arm = cell.arms()[static_cast<std::size_t>(arm_index)];
+  const hw::Arm& built = cell.true_arms()[static_cast<std::size_t>(arm_index)];
   const Joints lo = arm.description.work_lower;
   const Joints hi = arm.description.work_upper;
   const Joints vmax = arm.model.max_velocity() * options.speed_override;
@@ -178,9 +195,29 @@ BabbleSummary RunBabble(const hw::Cell& cell, const BabbleOptions& options, io::
 
   std::mt19937_64 rng(options.seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  // Noise has its own stream so that adding it leaves the commanded motion unchanged.
+  // The tracker has its own stream so that its settings leave the commanded motion unchanged.
+  const TrackerOptions& tracker = options.tracker;
   std::mt19937_64 noise_rng(options.seed ^ 0x9e3779b97f4a7c15ULL);
-  std::normal_distribution<double> noise(0.0, options.tracking_noise);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  Eigen::Isometry3d tracker_error = Eigen::Isometry3d::Identity();
+  {
+    Eigen::Vector3d shift, turn;
+    for (int k = 0; k < 3; ++k) shift[k] = tracker.frame_shift * gauss(noise_rng);
+    for (int k = 0; k < 3; ++k) turn[k] = tracker.frame_turn * gauss(noise_rng);
+    tracker_error.translation() = shift;
+    if (turn.norm() > 0.0) tracker_error.linear() = Eigen::AngleAxisd(turn.norm(), turn.normalized()).toRotationMatrix();
+  }
+  auto measure = [&](const Eigen::Vector3d& p) {
+    Eigen::Vector3d m = tracker_error * p;
+    if (tracker.noise > 0.0) {
+      for (int k = 0; k < 3; ++k) m[k] += tracker.noise * gauss(noise_rng);
+    }
+    return m;
+  };
+  auto encoder = [&](const Joints& q) {
+    if (tracker.encoder_resolution <= 0.0) return q;
+    return Joints((q.array() / tracker.encoder_resolution).round() * tracker.encoder_resolution);
+  };
 
   auto clear_of_table = [&](const Joints& q) {
     return hw::TableClearance(arm, q) >= options.table_clearance;
@@ -246,14 +283,16 @@ BabbleSummary RunBabble(const hw::Cell& cell, const BabbleOptions& options, io::
       ++summary.samples_seen;
       const Eigen::Vector3d tcp = arm.TcpInWorld(q);
       if (!InBabbleVolume(cell, options.volume, tcp, arm.ToolAxisInWorld(q))) continue;
-      Eigen::Vector3d flange = arm.FlangeInWorld(q);
-      Eigen::Vector3d tcp_recorded = tcp;
-      if (options.tracking_noise > 0.0) {
-        for (int k = 0; k < 3; ++k) tcp_recorded[k] += noise(noise_rng);
-        for (int k = 0; k < 3; ++k) flange[k] += noise(noise_rng);
+      if (tracker.lost_share > 0.0 && unit(noise_rng) < tracker.lost_share) {
+        ++summary.samples_lost;
+        continue;
       }
+      const hw::RobotModel::EndPoints truth = built.EndPointsInWorld(q);
+      const Eigen::Vector3d tcp_recorded = measure(truth.tcp);
+      const Eigen::Vector3d flange = measure(truth.flange);
+      const Joints q_recorded = encoder(q);
       rows.push_back(clock);
-      for (int k = 0; k < 6; ++k) rows.push_back(q[k]);
+      for (int k = 0; k < 6; ++k) rows.push_back(q_recorded[k]);
       for (int k = 0; k < 3; ++k) rows.push_back(tcp_recorded[k]);
       for (int k = 0; k < 3; ++k) rows.push_back(flange[k]);
       summary.tcp_min = summary.tcp_min.cwiseMin(tcp);

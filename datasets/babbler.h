@@ -19,12 +19,30 @@ struct BabbleVolume {
   double cone = 30.0 * M_PI / 180.0;      // rad, gripper axis from straight down
 };
 
+// An external tracker (laser tracker or camera) measuring the TCP and flange targets in the
+// world frame, as a real cell records babbling: the controller's own TCP is its nominal
+// kinematics and would teach a body model nothing about the arm as built.
+struct TrackerOptions {
+  double noise = 5e-5;         // m, sigma of Gaussian noise per axis on every measured point
+  // The tracker's registration to the world frame is known only up to a small rigid error,
+  // drawn once per run from the seed: sigma of its translation (m) and rotation (rad, per axis).
+  double frame_shift = 5e-5;
+  double frame_turn = 2e-5;
+  double lost_share = 0.01;  // share of samples lost (line of sight, a target out of range)
+  // Encoder resolution (rad per count) of the recorded joints; 0 records them exactly.
+  double encoder_resolution = 0.0;
+
+  bool IsValid(std::string* error) const;
+};
+
 // Random motor babbling as a real arm does it: continuous point-to-point joint moves between
 // random goal configurations, sampled at a fixed rate. Goals are drawn uniformly in the arm's
 // working joint ranges and kept when their TCP lies in the babbling volume within the cone, so
 // the arm keeps returning to the tray while the path between goals explores the joint space
 // around it. Every commanded configuration, goals and the interpolated path at <= 1 deg per
-// step, keeps all links clear of the table under the tray.
+// step, keeps all links clear of the table under the tray. Those decisions use the arm as
+// described (what the controller knows); the motion is the arm as built (hw::Cell::true_arms),
+// measured by the tracker.
 struct BabbleOptions {
   std::string arm;                     // name in the cell
   int samples = 10000;                 // kept samples to record
@@ -33,7 +51,7 @@ struct BabbleOptions {
   double speed_override = 0.3;         // fraction of the URDF velocity limits
   double acceleration_override = 0.3;  // fraction of the nominal acceleration limits
   BabbleVolume volume;
-  double tracking_noise = 0.0;    // m, sigma of Gaussian noise on the recorded TCP and flange
+  TrackerOptions tracker;
   double table_clearance = 0.005;  // m, every link capsule above the table by at least this
   // Share of goals that must lie in the volume; the rest are free goals in the working range
   // (still clear of the table), which spread the wrist configurations.
@@ -64,6 +82,7 @@ struct BabbleSummary {
   int samples_seen = 0;         // sampled along the moves
   int moves = 0;
   int goals_rejected = 0;       // drawn but outside the volume or in the table
+  int samples_lost = 0;         // in the volume but lost by the tracker
   int paths_rejected = 0;       // goals whose path to them would touch the table
   double simulated_time = 0.0;  // s of arm motion
   double wall_time = 0.0;       // s

@@ -1,3 +1,8 @@
 # hw: robots, gripper, camera and cell; true kinematics and the simulator. Never includes learn/.
+# TinyXML (Debian libtinyxml-dev, urdfdom's own XML library) prints the calibrated URDFs that
+# urdfdom's exporter builds.
+find_library(TINYXML_LIBRARY tinyxml REQUIRED)
+find_path(TINYXML_INCLUDE_DIR tinyxml.h REQUIRED)
 bodyspace_folder_library(hw DEPS bodyspace_io urdfdom::urdfdom_model embree ${OpenCV_LIBS}
-                         bodyspace_pcl)
+                         bodyspace_pcl ${TINYXML_LIBRARY})
+target_include_directories(bodyspace_hw SYSTEM PRIVATE ${TINYXML_INCLUDE_DIR})

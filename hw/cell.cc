@@ -90,9 +90,28 @@ Cell Cell::FromDescription(io::CellDescription description) {
     arm.world_from_base = d.WorldFromBase();
     arm.tray = cell.description_.tray;
     CheckArm(arm, source);
+    Arm built = arm;
+    built.as_built = true;
+    if (d.deviation) {
+      built.model = arm.model.WithDeviation(*d.deviation);
+      built.world_from_base = arm.world_from_base * d.deviation->base.Transform();
+    }
     cell.arms_.push_back(std::move(arm));
+    cell.true_arms_.push_back(std::move(built));
   }
   return cell;
+}
+
+const Arm& Cell::true_arm(const std::string& name) const {
+  arm(name);  // the error for an unknown name
+  return true_arms_[ArmIndex(name)];
+}
+
+bool Cell::HasDeviations() const {
+  for (const io::ArmDescription& d : description_.arms) {
+    if (d.deviation && !d.deviation->IsExact()) return true;
+  }
+  return false;
 }
 
 const Arm& Cell::arm(const std::string& name) const {

@@ -9,11 +9,15 @@
 
 namespace bodyspace::hw {
 
-// An arm of the cell: its description, its true kinematics and where it stands.
+// An arm of the cell with one set of kinematics placed in the world: either the arm as the cell
+// describes it (its URDF at the described base: what a planner, the controller and an
+// integrator know without measuring) or the arm as built (the description with the cell
+// file's deviations: what the simulator judges with). Cell hands out both.
 struct Arm {
   io::ArmDescription description;
   RobotModel model;
   Eigen::Isometry3d world_from_base = Eigen::Isometry3d::Identity();
+  bool as_built = false;  // true for Cell::true_arms()
   // The cell's tray: the table under it is what the arm's links must stay out of.
   io::TrayDescription tray;
 
@@ -33,6 +37,11 @@ struct Arm {
 };
 
 // The loaded cell: every arm (any number) with its kinematics, the tray, camera and catalogue.
+//
+// arms() are the arms as described; true_arms() the arms as built, which differ when the cell
+// file gives an arm deviations (io::ArmDeviation) and equal arms() otherwise. A real cell has no
+// true_arms(): only the simulator, simulated babbling and rendering, the simulated driver and
+// benchmarks (the judges) may read them; everything that plans uses arms() and what it learnt.
 class Cell {
  public:
   // Reads the cell file (io::ReadCellDescription) and every arm's URDF. Throws Error naming
@@ -46,6 +55,10 @@ class Cell {
   const io::CellDescription& description() const { return description_; }
   const std::vector<Arm>& arms() const { return arms_; }
   const Arm& arm(const std::string& name) const;  // throws Error if unknown
+  const std::vector<Arm>& true_arms() const { return true_arms_; }
+  const Arm& true_arm(const std::string& name) const;  // throws Error if unknown
+  // True when some arm as built differs from its description.
+  bool HasDeviations() const;
   int ArmIndex(const std::string& name) const;    // -1 if unknown
   const io::TrayDescription& tray() const { return description_.tray; }
   const io::Catalogue& catalogue() const { return description_.catalogue; }
@@ -53,6 +66,7 @@ class Cell {
  private:
   io::CellDescription description_;
   std::vector<Arm> arms_;
+  std::vector<Arm> true_arms_;
 };
 
 }  // namespace bodyspace::hw

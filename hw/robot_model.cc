@@ -368,7 +368,9 @@ void RobotModel::ApplyJoint(int i, double qi, Eigen::Matrix3d* rotation,
   r.col(v) = c * cv - s * cu;
 }
 
-void RobotModel::ForwardKinematics(const Joints& q, Frames* base_from_link) const {
+void RobotModel::ForwardKinematics(const Joints& q_in, Frames* base_from_link) const {
+  Joints storage;
+  const Joints& q = Effective(q_in, &storage);
   Frames& frames = *base_from_link;
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
@@ -390,7 +392,9 @@ std::vector<Eigen::Isometry3d> RobotModel::ForwardKinematics(const Joints& q) co
   return std::vector<Eigen::Isometry3d>(frames.begin(), frames.end());
 }
 
-Eigen::Isometry3d RobotModel::BaseFromFlange(const Joints& q) const {
+Eigen::Isometry3d RobotModel::BaseFromFlange(const Joints& q_in) const {
+  Joints storage;
+  const Joints& q = Effective(q_in, &storage);
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   for (int i = 0; i < kNumJoints; ++i) ApplyJoint(i, q[i], &r, &p);
@@ -404,7 +408,9 @@ Eigen::Isometry3d RobotModel::BaseFromTcp(const Joints& q) const {
   return BaseFromFlange(q) * flange_from_tcp_;
 }
 
-RobotModel::EndPoints RobotModel::EndPointsAt(const Joints& q) const {
+RobotModel::EndPoints RobotModel::EndPointsAt(const Joints& q_in) const {
+  Joints storage;
+  const Joints& q = Effective(q_in, &storage);
   EndPoints e;
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
@@ -414,19 +420,26 @@ RobotModel::EndPoints RobotModel::EndPointsAt(const Joints& q) const {
   }
   const Eigen::Matrix3d r_flange = r * link6_from_flange_.linear();
   e.flange = p + r * link6_from_flange_.translation();
-  e.tool_axis = r_flange.col(2);
+  e.tool_axis = r_flange * flange_from_tcp_.linear().col(2);
   e.tcp = e.flange + r_flange * flange_from_tcp_.translation();
   return e;
 }
 
-Eigen::Vector3d RobotModel::WristPoint(const Joints& q) const {
+Eigen::Vector3d RobotModel::WristPoint(const Joints& q_in) const {
+  Joints storage;
+  const Joints& q = Effective(q_in, &storage);
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   for (int i = 0; i < kWristFrame; ++i) ApplyJoint(i, q[i], &r, &p);
   return p;
 }
 
-void RobotModel::EvaluateScrews(const Joints& q, Screws* screws) const {
+void RobotModel::EvaluateScrews(const Joints& q_in, Screws* screws) const {
+  Joints storage;
+  EvaluateRigidScrews(Effective(q_in, &storage), screws);
+}
+
+void RobotModel::EvaluateRigidScrews(const Joints& q, Screws* screws) const {
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   for (int i = 0; i < kNumJoints; ++i) {
@@ -454,6 +467,67 @@ Jacobian6 RobotModel::TcpJacobian(const Joints& q) const {
     j.block<3, 1>(3, i) = s.axis[i];
   }
   return j;
+}
+
+RobotModel RobotModel::WithDeviation(const io::ArmDeviation& deviation) const {
+  RobotModel m = *this;
+  for (int i = 0; i < kNumJoints; ++i) {
+    JointSpec& spec = m.joints_[i];
+    const Eigen::Isometry3d error = deviation.joint_origins[i].Transform();
+    // origin * error * Rot(axis, offset): the zero offset turns the joint's frame before the
+    // encoder angle does, so the axis (in the joint frame) and its fast path stay as they are.
+    spec.origin_translation += spec.origin_rotation * error.translation();
+    spec.origin_rotation = spec.origin_rotation * error.linear() *
+                           Eigen::AngleAxisd(deviation.joint_zero_offsets[i], spec.axis)
+                               .toRotationMatrix();
+    spec.origin_rotates = !spec.origin_rotation.isIdentity(1e-15);
+  }
+  const Eigen::Isometry3d mount = deviation.tool.Transform();
+  m.flange_from_tcp_ = mount * flange_from_tcp_;
+  for (LinkCapsule& c : m.capsules_) {
+    if (c.link != kFlangeFrame) continue;  // the gripper's body rides on the flange
+    c.a = mount * c.a;
+    c.b = mount * c.b;
+  }
+  m.compliance_.reset();
+  if (deviation.compliance && deviation.compliance->Active()) m.compliance_ = deviation.compliance;
+  // Derived data from the geometry as built; the acceleration limits stay the description's,
+  // and so do the adjacent links: a zero-length link made 0.1 mm long by an origin error still
+  // joins its neighbours through one joint.
+  m.ComputeDerivedData();
+  m.adjacent_links_ = adjacent_links_;
+  return m;
+}
+
+Joints RobotModel::DeflectedJoints(const Joints& q) const {
+  if (!compliance_) return q;
+  Screws s;
+  EvaluateRigidScrews(q, &s);
+  const Eigen::Vector3d tcp = s.base_from_tcp.translation();
+  const Eigen::Vector3d flange = (s.base_from_tcp * flange_from_tcp_.inverse()).translation();
+  // Point masses: link_k between joint k's origin and the next one (the flange after j6), the
+  // tool halfway from the flange to the TCP.
+  std::array<Eigen::Vector3d, kNumJoints + 1> centre;
+  std::array<double, kNumJoints + 1> mass{};
+  for (int k = 0; k < kNumJoints; ++k) {
+    const Eigen::Vector3d& next = k + 1 < kNumJoints ? s.origin[k + 1] : flange;
+    centre[k] = 0.5 * (s.origin[k] + next);
+    mass[k] = compliance_->link_mass[k];
+  }
+  centre[kNumJoints] = 0.5 * (flange + tcp);
+  mass[kNumJoints] = compliance_->tool_mass;
+  constexpr double kGravity = 9.80665;  // m/s^2, along the base's -z
+  Joints deflected = q;
+  for (int i = 0; i < kNumJoints; ++i) {
+    const double k = compliance_->stiffness[i];
+    if (k <= 0.0) continue;
+    Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+    for (int l = i; l <= kNumJoints; ++l) {
+      moment += (centre[l] - s.origin[i]).cross(Eigen::Vector3d(0, 0, -kGravity * mass[l]));
+    }
+    deflected[i] += s.axis[i].dot(moment) / k;
+  }
+  return deflected;
 }
 
 bool RobotModel::WithinLimits(const Joints& q, double tolerance) const {

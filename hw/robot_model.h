@@ -3,8 +3,11 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "io/arm_deviation.h"
 
 namespace bodyspace::hw {
 
@@ -63,6 +66,20 @@ class RobotModel {
   // `source` names the text in error messages (usually the file it came from).
   static RobotModel FromUrdfString(const std::string& xml, const std::string& source);
 
+  // The arm as built: this description with `deviation`'s joint origin errors and zero offsets
+  // folded into the joint origins, the tool's mounting error into flange_from_tcp and the
+  // gripper's capsules (those riding on the flange frame), and its joint compliance applied at
+  // every configuration. The base error belongs to the arm's placement (hw::Arm), not here.
+  // Limits, names and capsule radii stay the description's.
+  RobotModel WithDeviation(const io::ArmDeviation& deviation) const;
+  // True when joints deflect under gravity (a compliant true arm); then every kinematic query
+  // at an encoder reading q uses DeflectedJoints(q).
+  bool compliant() const { return compliance_.has_value(); }
+  // The angles the links take at encoder reading q: q plus each joint's gravity torque over
+  // its stiffness, from one rigid pass (the deflection is a few 1e-4 rad, so a second pass
+  // would change it by about 1e-7 of itself). q itself for a rigid arm.
+  Joints DeflectedJoints(const Joints& q) const;
+
   const std::string& name() const { return name_; }
   const std::string& source() const { return source_; }
   const std::vector<std::string>& joint_names() const { return joint_names_; }
@@ -87,7 +104,9 @@ class RobotModel {
   struct EndPoints {
     Eigen::Vector3d tcp = Eigen::Vector3d::Zero();
     Eigen::Vector3d flange = Eigen::Vector3d::Zero();      // the flange point = joint 6's origin
-    Eigen::Vector3d tool_axis = Eigen::Vector3d::UnitZ();  // flange z: the approach axis
+    // The gripper's approach axis: the TCP frame's z (the flange's z unless the tool is
+    // mounted tilted).
+    Eigen::Vector3d tool_axis = Eigen::Vector3d::UnitZ();
     Eigen::Vector3d wrist = Eigen::Vector3d::Zero();       // joint 5's origin
   };
   EndPoints EndPointsAt(const Joints& q) const;
@@ -106,7 +125,8 @@ class RobotModel {
   void EvaluateScrews(const Joints& q, Screws* screws) const;
 
   // Geometric Jacobian of the TCP (linear velocity of the TCP origin; angular velocity) in the
-  // base frame.
+  // base frame. On a compliant arm it is the rigid Jacobian at the deflected configuration (the
+  // deflection's own derivative, about 1e-3 of it, is left out).
   Jacobian6 TcpJacobian(const Joints& q) const;
 
   bool WithinLimits(const Joints& q, double tolerance = 1e-9) const;
@@ -167,6 +187,12 @@ class RobotModel {
   // Applies joint i at angle qi: (R, p) = (R, p) * origin_i * Rot(axis_i, qi).
   void ApplyJoint(int i, double qi, Eigen::Matrix3d* rotation, Eigen::Vector3d* position) const;
   void ComputeDerivedData();
+  void EvaluateRigidScrews(const Joints& q, Screws* screws) const;
+  const Joints& Effective(const Joints& q, Joints* storage) const {
+    if (!compliance_) return q;
+    *storage = DeflectedJoints(q);
+    return *storage;
+  }
 
   std::string name_;
   std::string source_;
@@ -178,6 +204,7 @@ class RobotModel {
   Joints lower_ = Joints::Zero(), upper_ = Joints::Zero(), velocity_ = Joints::Zero(),
          acceleration_ = Joints::Zero();
   double tcp_offset_ = 0.0;
+  std::optional<io::JointCompliance> compliance_;
   std::vector<LinkCapsule> capsules_;
   std::array<std::array<bool, kNumFrames>, kNumFrames> adjacent_links_{};
   ReachGeometry reach_;

@@ -332,7 +332,7 @@ SimulationSummary Simulate(const Cell& cell, const io::Scene& scene, const io::P
   }
   const int num_arms = static_cast<int>(cell.arms().size());
   std::vector<Track> tracks(num_arms);
-  for (int a = 0; a < num_arms; ++a) tracks[a].arm = &cell.arms()[a];
+  for (int a = 0; a < num_arms; ++a) tracks[a].arm = &cell.true_arms()[a];
   for (std::size_t p = 0; p < program.arms.size(); ++p) {
     const io::ArmProgram& ap = program.arms[p];
     const int a = cell.ArmIndex(ap.name);
@@ -573,7 +573,7 @@ SimulationSummary Simulate(const Cell& cell, const io::Scene& scene, const io::P
   };
   auto arm_name = [&](int a) -> const std::string& { return cell.arms()[a].name(); };
   auto pose_of = [&](int a, const Joints& q) {
-    const Arm& arm = cell.arms()[a];
+    const Arm& arm = cell.true_arms()[a];
     return Eigen::Isometry3d(arm.world_from_base * arm.model.BaseFromTcp(q));
   };
 
@@ -656,7 +656,7 @@ SimulationSummary Simulate(const Cell& cell, const io::Scene& scene, const io::P
     }
     ++report.samples;
     for (int a = 0; a < num_arms; ++a) {
-      const Arm& arm = cell.arms()[a];
+      const Arm& arm = cell.true_arms()[a];
       const bool recompute = !evaluated_once[a] || q[a] != last_q[a] || world_changed;
       last_q[a] = q[a];
       evaluated_once[a] = true;

@@ -68,7 +68,7 @@ io::Figure SimTopView(const Cell& cell, const io::Scene& scene, const Simulation
   // Data extent: the tray and the arms' bases, with a margin.
   const io::TrayDescription& tray = cell.tray();
   double x0 = tray.min_xy.x(), x1 = tray.max_xy.x(), y0 = tray.min_xy.y(), y1 = tray.max_xy.y();
-  for (const Arm& arm : cell.arms()) {
+  for (const Arm& arm : cell.true_arms()) {
     const Eigen::Vector3d b = arm.world_from_base.translation();
     x0 = std::min(x0, b.x()), x1 = std::max(x1, b.x());
     y0 = std::min(y0, b.y()), y1 = std::max(y1, b.y());
@@ -100,7 +100,7 @@ io::Figure SimTopView(const Cell& cell, const io::Scene& scene, const Simulation
     f.AddLine(x, y, color, summary.trace_arms[a] + " TCP", 2);
   }
   for (std::size_t a = 0; a < cell.arms().size(); ++a) {
-    const Eigen::Vector3d b = cell.arms()[a].world_from_base.translation();
+    const Eigen::Vector3d b = cell.true_arms()[a].world_from_base.translation();
     f.AddScatter({b.x()}, {b.y()}, io::PaletteColor(static_cast<int>(a)), "", 7);
     f.AddText(b.x() + 0.03, b.y(), cell.arms()[a].name() + " base", kDark);
   }

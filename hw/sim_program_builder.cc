@@ -64,7 +64,7 @@ int ProgramBuilder::MoveAlong(const std::string& arm, const std::vector<Joints>&
 }
 
 Joints ProgramBuilder::SolveIk(int a, const Eigen::Vector3d& tcp, const Joints& start) const {
-  const TopDownIkResult ik = SolveTopDownIk(cell_.arms()[a], tcp, ik_, start);
+  const TopDownIkResult ik = SolveTopDownIk(cell_.true_arms()[a], tcp, ik_, start);
   if (!ik.success) {
     std::ostringstream s;
     s << "ProgramBuilder: " << cell_.arms()[a].name() << " cannot reach (" << tcp.x() << ", "
@@ -109,7 +109,7 @@ int ProgramBuilder::MoveToTcp(const std::string& arm, const Eigen::Vector3d& tcp
                               std::optional<double> jaw_yaw) {
   const int a = Index(arm);
   Joints q = SolveIk(a, tcp, state_[a].q);
-  if (jaw_yaw) q = WithJawYaw(cell_.arms()[a], q, *jaw_yaw);
+  if (jaw_yaw) q = WithJawYaw(cell_.true_arms()[a], q, *jaw_yaw);
   return MoveTo(arm, q);
 }
 
@@ -117,7 +117,7 @@ int ProgramBuilder::MoveLineTo(const std::string& arm, const Eigen::Vector3d& tc
                                double line_step) {
   const int a = Index(arm);
   if (!(line_step > 0.0)) throw Error("ProgramBuilder: line_step must be positive");
-  const Eigen::Vector3d from = cell_.arms()[a].TcpInWorld(state_[a].q);
+  const Eigen::Vector3d from = cell_.true_arms()[a].TcpInWorld(state_[a].q);
   const int pieces = std::max(1, static_cast<int>(std::ceil((tcp - from).norm() / line_step)));
   std::vector<Joints> path;
   Joints seed = state_[a].q;

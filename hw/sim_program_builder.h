@@ -30,9 +30,11 @@ class ProgramBuilder {
   int MoveTo(const std::string& arm, const Joints& target);
   // A move through `path` (rad), from where the arm stands; same return as MoveTo.
   int MoveAlong(const std::string& arm, const std::vector<Joints>& path);
-  // Top-down moves with the true inverse kinematics (hw::SolveTopDownIk, gripper vertical, j6
-  // kept, seeded where the arm stands): a joint-space move to the solution for `tcp` (world, m),
-  // and a move along the straight TCP line to `tcp` through solutions every `line_step` (m), for
+  // Top-down moves with the inverse kinematics of the arm AS BUILT (hw::SolveTopDownIk on
+  // Cell::true_arms(), gripper vertical, j6 kept, seeded where the arm stands): scripted
+  // programs for the simulator's tests and benchmarks, which may know what only the judge
+  // knows; planners hand joint paths to MoveAlong instead. A joint-space move to the solution
+  // for `tcp` (world, m), and a move along the straight TCP line to `tcp` through solutions every `line_step` (m), for
   // approaching and leaving parts and holes. Throw Error when a point is not reachable.
   // With `jaw_yaw` (rad about world z), j6 turns the gripper so that its jaws open along that
   // direction (mod pi: the jaws are symmetric), e.g. across a stand so that the fingers clear

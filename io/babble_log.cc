@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string_view>
@@ -10,6 +11,7 @@
 #include "io/atomic_file.h"
 #include "io/csv_row.h"
 #include "io/error.h"
+#include "io/manifest.h"
 
 namespace bodyspace::io {
 
@@ -119,6 +121,19 @@ void WriteBabbleLog(std::ostream& out, const BabbleLog& log) {
 
 void WriteBabbleLog(const std::string& path, const BabbleLog& log) {
   WriteFileAtomic(path, [&](std::ostream& out) { WriteBabbleLog(out, log); });
+}
+
+BabbleLog ReadBabbleInput(const std::string& path, std::string* arm) {
+  if (arm) arm->clear();
+  if (std::filesystem::is_directory(path)) {
+    const Manifest manifest = ReadAndVerifyArtifact(path, "babble");
+    if (arm && manifest.metrics.contains("arm") && manifest.metrics["arm"].is_string()) {
+      *arm = manifest.metrics["arm"].get<std::string>();
+    }
+    return ReadBabbleLog((std::filesystem::path(path) / "babble.csv").string());
+  }
+  if (!std::filesystem::exists(path)) throw Error(path + ": no such babble log or artifact");
+  return ReadBabbleLog(path);
 }
 
 }  // namespace bodyspace::io

@@ -39,6 +39,8 @@ BabbleLog ReadBabbleLog(const std::string& path,
 BabbleLog ReadBabbleLog(std::istream& in, const std::string& source,
                         const std::optional<JointBounds>& bounds = std::nullopt);
 void WriteBabbleLog(const std::string& path, const BabbleLog& log);  // atomic
+// A babble artifact (its manifest verified, `arm` from its metrics) or a bare babble.csv.
+BabbleLog ReadBabbleInput(const std::string& path, std::string* arm = nullptr);
 void WriteBabbleLog(std::ostream& out, const BabbleLog& log);
 
 }  // namespace bodyspace::io

@@ -139,6 +139,7 @@ CellDescription CellDescriptionFromJson(const json& j, const std::string& source
                            " rad lies outside the working range");
       }
     }
+    if (a.Has("deviations")) arm.deviation = ArmDeviationFromJson(a.Child("deviations"));
     cell.arms.push_back(arm);
   }
 
@@ -224,12 +225,14 @@ json CellDescriptionToJson(const CellDescription& cell) {
   j["name"] = cell.name;
   j["arms"] = json::array();
   for (const auto& a : cell.arms) {
-    j["arms"].push_back(
-        {{"name", a.name},
-         {"urdf", a.urdf},
-         {"base", {{"position", VecToJson<3>(a.base_position)}, {"yaw", a.base_yaw}}},
-         {"home", VecToJson<6>(a.home)},
-         {"working_range", {{"lower", VecToJson<6>(a.work_lower)}, {"upper", VecToJson<6>(a.work_upper)}}}});
+    json arm = {{"name", a.name},
+                {"urdf", a.urdf},
+                {"base", {{"position", VecToJson<3>(a.base_position)}, {"yaw", a.base_yaw}}},
+                {"home", VecToJson<6>(a.home)},
+                {"working_range",
+                 {{"lower", VecToJson<6>(a.work_lower)}, {"upper", VecToJson<6>(a.work_upper)}}}};
+    if (a.deviation) arm["deviations"] = ArmDeviationToJson(*a.deviation);
+    j["arms"].push_back(arm);
   }
   j["tray"] = {{"min_xy", {cell.tray.min_xy.x(), cell.tray.min_xy.y()}},
                {"max_xy", {cell.tray.max_xy.x(), cell.tray.max_xy.y()}},

@@ -3,10 +3,12 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "io/arm_deviation.h"
 #include "io/catalogue.h"
 
 namespace bodyspace::io {
@@ -24,6 +26,9 @@ struct ArmDescription {
   // reachability all live inside them.
   Eigen::Matrix<double, 6, 1> work_lower = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Matrix<double, 6, 1> work_upper = Eigen::Matrix<double, 6, 1>::Zero();
+  // How the arm as built differs from the URDF and the base above; absent: the arm is its
+  // description. Only the simulated cell's judges (simulator, babbling, rendering) read it.
+  std::optional<ArmDeviation> deviation;
 
   Eigen::Isometry3d WorldFromBase() const;
 };

@@ -50,19 +50,6 @@ bool TrainBodyStageOptions::IsValid(std::string* error) const {
   return train.IsValid(error);
 }
 
-io::BabbleLog ReadBabbleInput(const std::string& path, std::string* arm) {
-  if (arm) arm->clear();
-  if (std::filesystem::is_directory(path)) {
-    const io::Manifest manifest = io::ReadAndVerifyArtifact(path, "babble");
-    if (arm && manifest.metrics.contains("arm") && manifest.metrics["arm"].is_string()) {
-      *arm = manifest.metrics["arm"].get<std::string>();
-    }
-    return io::ReadBabbleLog((std::filesystem::path(path) / kBabbleFileName).string());
-  }
-  if (!std::filesystem::exists(path)) throw Error(path + ": no such babble log or artifact");
-  return io::ReadBabbleLog(path);
-}
-
 void SaveTrainingCurvePng(const TrainBodySummary& summary, const std::string& path) {
   io::FigureOptions fo;
   fo.title = "Body model training (Levenberg-Marquardt)";

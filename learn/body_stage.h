@@ -21,9 +21,7 @@ struct TrainBodyStageOptions {
 // Throws Error on bad input (log, options) or when the artifact cannot be written.
 TrainBodySummary RunTrainBodyStage(const TrainBodyStageOptions& options);
 
-// Reads a babbling log from a babble artifact directory (verified) or a bare babble.csv; `arm`
-// receives the arm named in the artifact's manifest (empty for a bare file).
-io::BabbleLog ReadBabbleInput(const std::string& path, std::string* arm = nullptr);
+using io::ReadBabbleInput;
 
 // `bodyspace eval-body`: a body model evaluated on any babbling log.
 BodyEvaluation RunEvalBodyStage(const std::string& model_path, const std::string& log_path);

@@ -114,9 +114,11 @@ PlanningSpace::PlanningSpace(const hw::Cell& cell, const std::vector<ArmModels>&
           "one ArmModels per arm of the cell");
   for (std::size_t a = 0; a < models.size(); ++a) {
     Require(models[a].arm == cell.arms()[a].name(), "PlanningSpace", "models in the cell's order");
-    sensors_.push_back(closed_loop ? std::make_unique<SimulatedTcpSensor>(cell.arms()[a])
+    // The simulated cell's sensors read the arms as built at any configuration: an oracle that a
+    // real cell does not have (its controller reports the nominal kinematics).
+    sensors_.push_back(closed_loop ? std::make_unique<SimulatedTcpSensor>(cell.true_arms()[a])
                                    : nullptr);
-    jaw_sensors_.push_back(std::make_unique<SimulatedJawSensor>(cell.arms()[a]));
+    jaw_sensors_.push_back(std::make_unique<SimulatedJawSensor>(cell.true_arms()[a]));
   }
 }
 

@@ -1,6 +1,7 @@
 #include "datasets/babbler.h"
 
 #include <gmock/gmock.h>
+#include <cmath>
 #include <gtest/gtest.h>
 
 #include "hw/reachability.h"
@@ -70,15 +71,67 @@ TEST(Babble, DeterministicForASeed) {
   EXPECT_NE(a.q, c.q);
 }
 
-TEST(Babble, TrackingNoiseTouchesOnlyTheRecordedPoints) {
-  BabbleOptions noisy = Small("rx130b", 3);
-  noisy.tracking_noise = 0.002;
-  io::BabbleLog clean, with_noise;
-  RunBabble(ReferenceCell(), Small("rx130b", 3), &clean);
-  RunBabble(ReferenceCell(), noisy, &with_noise);
-  EXPECT_EQ(clean.q, with_noise.q);
-  const double rms = std::sqrt((clean.tcp - with_noise.tcp).squaredNorm() / (3.0 * clean.size()));
-  EXPECT_NEAR(rms, 0.002, 0.0003);
+BabbleOptions PerfectTracker(BabbleOptions o) {
+  o.tracker.noise = 0.0;
+  o.tracker.frame_shift = 0.0;
+  o.tracker.frame_turn = 0.0;
+  o.tracker.lost_share = 0.0;
+  return o;
+}
+
+TEST(Babble, TrackerNoiseHasTheStatisticsAsked) {
+  for (const double sigma : {2e-5, 5e-4}) {
+    BabbleOptions noisy = PerfectTracker(Small("rx130b", 3));
+    noisy.samples = 2000;
+    noisy.tracker.noise = sigma;
+    BabbleOptions clean = noisy;
+    clean.tracker.noise = 0.0;
+    io::BabbleLog a, b;
+    RunBabble(ReferenceCell(), clean, &a);
+    RunBabble(ReferenceCell(), noisy, &b);
+    ASSERT_EQ(a.q, b.q);  // the motion is the same, only the measurement differs
+    const Eigen::MatrixXd d = b.tcp - a.tcp;
+    for (int k = 0; k < 3; ++k) {
+      const double mean = d.col(k).mean();
+      const double sd = std::sqrt((d.col(k).array() - mean).square().mean());
+      EXPECT_NEAR(mean, 0.0, 4.0 * sigma / std::sqrt(2000.0)) << "axis " << k;
+      EXPECT_NEAR(sd, sigma, 0.06 * sigma) << "axis " << k;  // 2000 samples: 1.6 % per sigma
+    }
+  }
+}
+
+TEST(Babble, TheTrackerMeasuresTheArmAsBuiltAndLosesSamples) {
+  const hw::Cell& cell = ReferenceCell();
+  BabbleOptions o = PerfectTracker(Small("tx90l", 4));
+  o.samples = 1000;
+  o.tracker.lost_share = 0.1;
+  io::BabbleLog log;
+  const BabbleSummary s = RunBabble(cell, o, &log);
+  ASSERT_TRUE(s.IsSuccess());
+  const double lost = static_cast<double>(s.samples_lost) / (s.samples_lost + s.samples);
+  EXPECT_NEAR(lost, 0.1, 0.03);
+  const hw::Arm& built = cell.true_arm("tx90l");
+  const hw::Arm& described = cell.arm("tx90l");
+  double off = 0.0;
+  for (int i = 0; i < log.size(); ++i) {
+    const hw::Joints q = log.q.row(i).transpose();
+    EXPECT_LT((log.tcp.row(i).transpose() - built.TcpInWorld(q)).norm(), 1e-12);
+    off = std::max(off, (log.tcp.row(i).transpose() - described.TcpInWorld(q)).norm());
+  }
+  EXPECT_GT(off, 2e-4);  // the reference cell's arms are not their URDFs
+}
+
+TEST(Babble, EncodersCanBeQuantised) {
+  BabbleOptions o = Small("rx130b", 5);
+  o.tracker.encoder_resolution = 1e-4;
+  io::BabbleLog log;
+  ASSERT_TRUE(RunBabble(ReferenceCell(), o, &log).IsSuccess());
+  for (int i = 0; i < log.size(); ++i) {
+    for (int k = 0; k < 6; ++k) {
+      const double counts = log.q(i, k) / 1e-4;
+      EXPECT_NEAR(counts, std::round(counts), 1e-6);
+    }
+  }
 }
 
 TEST(Babble, NarrowVolumeIsHonoured) {
