@@ -306,14 +306,20 @@ std::string CalibratedUrdf(const std::string& urdf_path, const io::ArmDeviation&
     if (i == 0) origin = deviation.base.Transform() * origin;
     joint->parent_to_joint_origin_transform = to_pose(origin);
   }
-  const urdf::LinkConstSharedPtr tcp = model->getLink("tcp");
-  Require(tcp && tcp->parent_joint, urdf_path, "no joint carries the tcp link");
-  const urdf::JointSharedPtr tcp_joint = model->joints_.at(tcp->parent_joint->name);
+  // The tool error moves everything the flange carries: it goes into the first joint below the
+  // flange on the way to the tcp (the gripper's mount in the reference URDFs).
   const std::string flange = model->getLink("tool0") ? "tool0" : "flange";
-  Require(tcp_joint->parent_link_name == flange, urdf_path,
-          "the tcp link must hang directly off '" + flange + "' to take a tool calibration");
-  tcp_joint->parent_to_joint_origin_transform =
-      to_pose(deviation.tool.Transform() * to_iso(tcp_joint->parent_to_joint_origin_transform));
+  urdf::LinkConstSharedPtr link = model->getLink("tcp");
+  urdf::JointSharedPtr mount;
+  while (link && link->parent_joint) {
+    mount = model->joints_.at(link->parent_joint->name);
+    if (mount->parent_link_name == flange) break;
+    link = model->getLink(mount->parent_link_name);
+  }
+  Require(mount && mount->parent_link_name == flange, urdf_path,
+          "no joint below '" + flange + "' leads to the tcp link");
+  mount->parent_to_joint_origin_transform =
+      to_pose(deviation.tool.Transform() * to_iso(mount->parent_to_joint_origin_transform));
   TiXmlDocument* doc = urdf::exportURDF(*model);
   Require(doc != nullptr, urdf_path, "urdfdom could not export the calibrated model");
   TiXmlPrinter printer;

@@ -65,7 +65,8 @@ CalibrationSummary CalibrateArm(const Arm& described, const io::BabbleLog& log,
 // The description `urdf_path` with `deviation`'s geometric part folded in: zero offsets and
 // joint origin errors into the revolute joints' origins, the base error into the first joint's
 // origin (the base link stays where the cell puts it), the tool error into the origin of the
-// joint that carries the tcp link. Written through urdfdom's exporter.
+// first joint below the flange on the way to the tcp (the gripper's mount). Written through
+// urdfdom's exporter.
 std::string CalibratedUrdf(const std::string& urdf_path, const io::ArmDeviation& deviation);
 
 }  // namespace bodyspace::hw

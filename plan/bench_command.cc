@@ -1,7 +1,9 @@
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
 #include "datasets/scene_generator.h"
+#include "io/error.h"
 #include "io/stage.h"
 #include "plan/plan_bench.h"
 
@@ -13,6 +15,8 @@ int main(int argc, char** argv) {
   std::string kinds = "all";
   bool no_figures = false, no_exact = false;
   std::string scenes = "detected";
+  std::string engineered_kinematics = "exact";
+  std::vector<std::string> calibrations;
   return io::StageMain(
       argc, argv, "bench",
       "benchmarks: 'plan' runs the neural, engineered and exact planners on the same scenes",
@@ -51,9 +55,30 @@ int main(int argc, char** argv) {
                          "m added to the simulator's object margins when verifying on a "
                          "detected scene")
             ->capture_default_str();
+        plan->add_option("--engineered-kinematics", engineered_kinematics,
+                         "what the engineered and exact rows solve on: exact (the simulated arms "
+                         "as built, the reference), nominal (the descriptions) or calibrated "
+                         "(with --calibration ARM=DIR)")
+            ->check(CLI::IsMember({"nominal", "calibrated", "exact"}))
+            ->capture_default_str();
+        plan->add_option("--calibration", calibrations,
+                         "ARM=DIR: an arm's calibration artifact, for calibrated kinematics");
         plan->add_flag("--no-figures", no_figures, "do not write the box plots");
         return [&]() {
           o.figures = !no_figures;
+          o.engineered.planner.cell.kinematics =
+              plan::EngineeredKinematicsFromString(engineered_kinematics);
+          for (const std::string& c : calibrations) {
+            const std::size_t eq = c.find('=');
+            if (eq == std::string::npos || eq == 0 || eq + 1 == c.size()) {
+              throw Error("--calibration " + c + ": expected ARM=DIR");
+            }
+            std::filesystem::path path = c.substr(eq + 1);
+            if (std::filesystem::is_directory(path)) path /= "calibrated.urdf";
+            o.engineered.planner.cell.calibrated_urdfs[c.substr(0, eq)] = path.string();
+          }
+          o.exact.cell.kinematics = o.engineered.planner.cell.kinematics;
+          o.exact.cell.calibrated_urdfs = o.engineered.planner.cell.calibrated_urdfs;
           o.run_exact = !no_exact;
           o.detected_scenes = scenes == "detected";
           if (kinds != "all") {

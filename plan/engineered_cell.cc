@@ -58,15 +58,50 @@ bool EngineeredCellOptions::IsValid(std::string* error) const {
   return true;
 }
 
+const char* ToString(EngineeredKinematics k) {
+  switch (k) {
+    case EngineeredKinematics::kNominal:
+      return "nominal";
+    case EngineeredKinematics::kCalibrated:
+      return "calibrated";
+    case EngineeredKinematics::kExact:
+      return "exact";
+  }
+  return "unknown";
+}
+
+EngineeredKinematics EngineeredKinematicsFromString(const std::string& name) {
+  for (EngineeredKinematics k : {EngineeredKinematics::kNominal, EngineeredKinematics::kCalibrated,
+                                 EngineeredKinematics::kExact}) {
+    if (name == ToString(k)) return k;
+  }
+  throw Error("unknown engineered kinematics \"" + name + "\" (nominal, calibrated, exact)");
+}
+
 EngineeredCell::EngineeredCell(const hw::Cell& cell, const io::Scene& scene,
                                const EngineeredCellOptions& options)
     : cell_(cell), options_(options) {
   std::string error;
   if (!options.IsValid(&error)) throw Error("EngineeredCellOptions: " + error);
-  // The exact variant of the baseline: KDL on the arms as built, what only a perfectly calibrated
-  // cell would know. It is the reference the neural planner is measured against, not a program
-  // source for a real cell.
-  for (const hw::Arm& arm : cell.true_arms()) kdl_.push_back(std::make_unique<KdlArm>(arm, options.ik));
+  switch (options.kinematics) {
+    case EngineeredKinematics::kNominal:
+      arms_ = cell.arms();
+      break;
+    case EngineeredKinematics::kExact:
+      arms_ = cell.true_arms();
+      break;
+    case EngineeredKinematics::kCalibrated:
+      for (const hw::Arm& arm : cell.arms()) {
+        const auto it = options.calibrated_urdfs.find(arm.name());
+        Require(it != options.calibrated_urdfs.end(), "engineered baseline",
+                "no calibrated URDF for arm '" + arm.name() + "' (calibrated kinematics)");
+        hw::Arm calibrated = arm;
+        calibrated.model = hw::RobotModel::FromUrdfFile(it->second);
+        arms_.push_back(std::move(calibrated));
+      }
+      break;
+  }
+  for (const hw::Arm& arm : arms_) kdl_.push_back(std::make_unique<KdlArm>(arm, options.ik));
   const io::Catalogue& catalogue = cell.catalogue();
   for (const io::SceneObject& o : scene.objects) {
     const io::ObjectKind& kind = catalogue.Get(o.kind);
@@ -120,7 +155,7 @@ int EngineeredCell::ZoneOwner(const Eigen::Vector3d& p, const std::vector<int>& 
   int best = -1;
   double best_d = std::numeric_limits<double>::infinity();
   for (int a : reaching) {
-    const double d = (p.head<2>() - Station(cell_.true_arms()[a])).norm();
+    const double d = (p.head<2>() - Station(arms_[a])).norm();
     if (d < best_d) best_d = d, best = a;
   }
   return best;
@@ -136,11 +171,11 @@ constexpr double kBandEdgeClearance = 0.015;
 double EngineeredCell::ZoneCoordinate(int a, const Eigen::Vector3d& p) const {
   // The signed distance to the perpendicular bisector of the two stations, positive towards the
   // other one; with more arms the largest over them (the arm's Voronoi cell).
-  const Eigen::Vector2d own = Station(cell_.true_arms()[a]);
+  const Eigen::Vector2d own = Station(arms_[a]);
   double z = -std::numeric_limits<double>::infinity();
   for (int b = 0; b < num_arms(); ++b) {
     if (b == a) continue;
-    const Eigen::Vector2d other = Station(cell_.true_arms()[b]);
+    const Eigen::Vector2d other = Station(arms_[b]);
     const Eigen::Vector2d u = (other - own).normalized();
     z = std::max(z, (p.head<2>() - 0.5 * (own + other)).dot(u));
   }
@@ -157,7 +192,7 @@ bool EngineeredCell::InBand(const Eigen::Vector3d& p) const {
 int EngineeredCell::ZoneState(int a, const hw::Joints& q) const {
   if (num_arms() < 2) return 0;
   int state = 0;
-  for (const hw::Capsule& c : cell_.true_arms()[a].CapsulesInWorld(q)) {
+  for (const hw::Capsule& c : arms_[a].CapsulesInWorld(q)) {
     for (const Eigen::Vector3d& e : {c.a, c.b}) {
       const double z = ZoneCoordinate(a, e);
       if (z + c.radius > options_.shared_band_width - kBandEdgeClearance) return 2;
@@ -267,7 +302,7 @@ void EngineeredCell::ChooseHandover(const io::Scene& scene) {
   const io::TrayDescription& tray = cell_.tray();
   std::vector<std::pair<double, Eigen::Vector2d>> candidates;
   std::vector<Eigen::Vector2d> stations;
-  for (const hw::Arm& arm : cell_.true_arms()) stations.push_back(Station(arm));
+  for (const hw::Arm& arm : arms_) stations.push_back(Station(arm));
   const Eigen::Vector2d middle = 0.5 * (stations[0] + stations[1]);
   for (double x = tray.min_xy.x(); x <= tray.max_xy.x(); x += 0.01) {
     for (double y = tray.min_xy.y(); y <= tray.max_xy.y(); y += 0.01) {
@@ -315,7 +350,7 @@ double EngineeredCell::BestJawYaw(const Eigen::Vector3d& p, const io::Scene& sce
 }
 
 double EngineeredCell::J6ForJawYaw(int a, const hw::Joints& q, double yaw) const {
-  const hw::Arm& arm = cell_.true_arms()[a];
+  const hw::Arm& arm = arms_[a];
   return plan::J6ForJawYaw(arm, q, yaw, [&](const hw::Joints& x) {
     const Eigen::Vector3d axis =
         (arm.world_from_base.linear() * kdl_[a]->BaseFromTcp(x).linear()).col(0);
@@ -329,7 +364,7 @@ const EngineeredCell::LinePath& EngineeredCell::Line(int a, const Eigen::Vector3
   auto it = lines_.find(key);
   if (it != lines_.end()) return it->second;
   LinePath line;
-  const hw::Arm& arm = cell_.true_arms()[a];
+  const hw::Arm& arm = arms_[a];
   // The TCP lies on j6's axis for both reference arms: j6 then turns the jaws without moving
   // the TCP or the tool axis, so it is set once for the whole line.
   const bool j6_free = arm.model.reach_geometry().tcp_on_wrist_axis;
@@ -380,7 +415,7 @@ double EngineeredCell::TimeMove(int a, const hw::Joints& from, const std::vector
   std::vector<hw::Joints> waypoints = {from};
   waypoints.insert(waypoints.end(), path.begin(), path.end());
   const hw::TrajectoryTimingResult timed =
-      hw::TimeJointPath(waypoints, cell_.true_arms()[a].model, options_.timing);
+      hw::TimeJointPath(waypoints, arms_[a].model, options_.timing);
   if (!timed.ok()) throw Error("engineered cell: motion timing: " + timed.message);
   *to = path.empty() ? from : path.back();
   return timed.path.t.size() >= 2 ? timed.path.duration() : 0.0;
@@ -429,7 +464,7 @@ const MotionCycle* EngineeredCell::Cycle(const CellTask& task, bool pickup_leg, 
   c->arm = a;
   c->grasp_tcp = from;
   c->release_tcp = release;
-  const hw::Arm& arm = cell_.true_arms()[a];
+  const hw::Arm& arm = arms_[a];
   auto reverse_up = [](const LinePath& l) {
     std::vector<hw::Joints> up(l.down.rbegin(), l.down.rend());
     if (!up.empty()) up.erase(up.begin());

@@ -35,8 +35,19 @@ namespace bodyspace::plan {
 //  - Relocation: a part whose arm reaches no usable hole of its kind is put down at the fixed
 //    hand-over spot (on the zone boundary, reached by both arms) and taken from there by an arm
 //    that reaches a hole.
+// Which kinematics the baseline's KDL solves on: the description (what an integrator has before
+// calibrating), a calibrated description (`bodyspace calibrate`'s URDF per arm), or the arm as
+// built (the simulated cell's truth, rigid: KDL has no joint compliance; a reference, not a
+// program source for a real cell).
+enum class EngineeredKinematics { kNominal, kCalibrated, kExact };
+const char* ToString(EngineeredKinematics k);
+EngineeredKinematics EngineeredKinematicsFromString(const std::string& name);  // throws Error
+
 struct EngineeredCellOptions {
   KdlIkOptions ik;
+  EngineeredKinematics kinematics = EngineeredKinematics::kNominal;
+  // kCalibrated: arm name -> calibrated URDF (a calibration artifact's calibrated.urdf).
+  std::map<std::string, std::string> calibrated_urdfs;
   hw::TrajectoryTimingOptions timing;  // speed override 30 % as the neural planner's
   double approach_height = 0.10;       // m above grasp and insertion points (vertical lines)
   // Where the point 0.10 m above is out of reach (the edge of an arm's reach), the approach is
@@ -143,6 +154,8 @@ class EngineeredCell {
   ~EngineeredCell();
 
   const hw::Cell& cell() const { return cell_; }
+  // The arms as the baseline knows them (EngineeredCellOptions::kinematics).
+  const std::vector<hw::Arm>& arms() const { return arms_; }
   const EngineeredCellOptions& options() const { return options_; }
   int num_arms() const { return static_cast<int>(kdl_.size()); }
   const std::vector<Part>& parts() const { return parts_; }
@@ -150,6 +163,7 @@ class EngineeredCell {
   const std::vector<Stand>& stands() const { return stands_; }
   const std::string& ArmName(int a) const { return cell_.arms()[a].name(); }
   KdlArm& kdl(int a) { return *kdl_[a]; }
+  const KdlArm& kdl(int a) const { return *kdl_[a]; }
 
   // Zones (see above), for a point on or above the tray (world).
   int ZoneOwner(const Eigen::Vector3d& p, const std::vector<int>& reaching) const;
@@ -200,6 +214,7 @@ class EngineeredCell {
                     const std::string& skip) const;
 
   const hw::Cell& cell_;
+  std::vector<hw::Arm> arms_;  // before kdl_: the KdlArms refer to them
   EngineeredCellOptions options_;
   std::vector<std::unique_ptr<KdlArm>> kdl_;
   std::vector<Part> parts_;

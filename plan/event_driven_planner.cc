@@ -528,16 +528,21 @@ class Session {
         above->joint_path.insert(above->joint_path.end(), line->begin(), line->end());
       }
     }
-    // Turn the jaws so that the fingers clear the neighbours: j6 moves neither the TCP nor
-    // the flange, so the model's anticipation stays what it was.
+    // Turn the jaws so that the fingers clear the neighbours. On a description j6 moves
+    // neither the TCP nor the flange; on an arm as built the tool sits a fraction of a
+    // millimetre off j6's axis, so turning it swings the TCP on a small circle: the descents
+    // are shifted back by joints 1-5 (TurnJ6KeepingTcp), or a 0.5 mm reach becomes a 1 mm miss.
     const double grasp_j6 = J6ForJawYaw(a, down.q, BestJawYaw(grasp, &part, -1));
     BlendJ6(&to_grasp.joint_path, grasp_j6);
-    SetJ6(&down.joint_path, grasp_j6);
+    TurnJ6KeepingTcp(a, &down.joint_path, grasp_j6, Measured(a, down));
+    down.q = down.joint_path.back();
+    const Eigen::Vector3d at_tcp = Measured(a, *at);
     const double release_j6 = J6ForJawYaw(a, at->q, BestJawYaw(target, &part, target_hole));
-    if (!above->joint_path.empty()) above->joint_path.front()[5] = grasp_j6;
-    lift->q[5] = grasp_j6;
+    if (!above->joint_path.empty()) above->joint_path.front() = down.joint_path.back();
+    lift->q = down.joint_path.back();
     BlendJ6(&above->joint_path, release_j6);
-    SetJ6(&at->joint_path, release_j6);
+    TurnJ6KeepingTcp(a, &at->joint_path, release_j6, at_tcp);
+    at->q = at->joint_path.back();
 
     Cycle c;
     c.grasp_tcp = grasp;
@@ -599,6 +604,30 @@ class Session {
     const JawSensor& sensor = space_.jaw_sensor(a);
     return plan::J6ForJawYaw(space_.arm(a), q, yaw,
                              [&](const hw::Joints& x) { return sensor.JawYaw(x); });
+  }
+  // Sets j6 along a descent and moves joints 1-5 of every point by the one correction that
+  // brings the end's TCP back to `tcp` (where it was measured before the turn): a vertical
+  // descent keeps its wrist orientation, so the swing is the same along it. Gauss-Newton on the
+  // body model's Jacobian, closed by the tool sensor where there is one.
+  void TurnJ6KeepingTcp(int a, std::vector<hw::Joints>* path, double j6, const Eigen::Vector3d& tcp) {
+    if (path->empty()) return;
+    SetJ6(path, j6);
+    hw::Joints end = path->back();
+    const hw::Joints before = end;
+    Eigen::VectorXd outputs;
+    Eigen::Matrix<double, Eigen::Dynamic, 6> jacobian;
+    for (int round = 0; round < 4; ++round) {
+      ReachResult probe;
+      probe.q = end;
+      const Eigen::Vector3d miss = tcp - Measured(a, probe);
+      if (miss.norm() < 2e-5) break;
+      bodies_[a].Evaluate(end, &outputs, &jacobian);
+      const Eigen::Matrix<double, 3, 5> j = jacobian.topLeftCorner<3, 5>();
+      const Eigen::Matrix<double, 5, 1> step = j.transpose() * (j * j.transpose()).ldlt().solve(miss);
+      end.head<5>() += step;
+    }
+    const hw::Joints shift = end - before;
+    for (hw::Joints& q : *path) q.head<5>() += shift.head<5>();
   }
   static void SetJ6(std::vector<hw::Joints>* path, double j6) {
     for (hw::Joints& q : *path) q[5] = j6;

@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "hw/reachability.h"
+#include "hw/kinematic_calibration.h"
+#include "io/atomic_file.h"
 #include "io/error.h"
 
 namespace bodyspace::plan {
@@ -42,12 +44,8 @@ double RadicalInverse(unsigned n, unsigned base) {
 
 // The chain from the URDF's root to `tcp`, every joint on the way (fixed ones as KDL::Joint::None),
 // as kdl_parser builds it: segment origin = the joint's origin, axis rotated into the parent.
-KDL::Chain ChainFromUrdf(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open the URDF file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text.str());
+KDL::Chain ChainFromUrdf(const std::string& xml, const std::string& path) {
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
   if (!model) throw Error(path + ": urdfdom cannot parse the robot description");
   const urdf::LinkConstSharedPtr root = model->getRoot();
   const urdf::LinkConstSharedPtr tcp = model->getLink("tcp");
@@ -129,7 +127,19 @@ KdlArm::KdlArm(const hw::Arm& arm, const KdlIkOptions& options)
     : arm_(arm), options_(options), solvers_(std::make_unique<Solvers>()) {
   std::string error;
   if (!options.IsValid(&error)) throw Error("KdlIkOptions: " + error);
-  solvers_->chain = ChainFromUrdf(arm.model.source());
+  // An arm as built has no file of its own: its geometry folded into its description's URDF
+  // (rigid; KDL has no joint compliance).
+  // Its base error is in the arm's placement already, not in the chain.
+  const std::string& source = arm.model.source();
+  std::string xml;
+  if (arm.as_built && arm.description.deviation) {
+    io::ArmDeviation chain = *arm.description.deviation;
+    chain.base = {};
+    xml = hw::CalibratedUrdf(source, chain);
+  } else {
+    xml = io::ReadFile(source);
+  }
+  solvers_->chain = ChainFromUrdf(xml, source);
   solvers_->fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(solvers_->chain);
   // Task-space weights: position (m), tilt of the tool axis about base x and y (the base's z is
   // the world's: cells place bases by position and yaw), and 0 about z: the yaw is free.

@@ -1,5 +1,7 @@
+#include <filesystem>
 #include <iostream>
 
+#include "io/error.h"
 #include "io/stage.h"
 #include "plan/plan_stage.h"
 
@@ -12,6 +14,8 @@ int main(int argc, char** argv) {
   bool no_figures = false, no_robot_programs = false, verbose = false, serial = false;
   std::string strategy = "neural";
   std::string reward = "default";
+  std::string engineered_kinematics = "nominal";
+  std::vector<std::string> calibrations;
   return io::StageMain(
       argc, argv, "plan",
       "plan every arm's pick-and-insert sub-tasks on the learnt models, verify, write programs",
@@ -43,6 +47,15 @@ int main(int argc, char** argv) {
                        "m added to the simulator's object margins when verifying on a detected "
                        "scene (the camera's pose error)")
             ->capture_default_str();
+        app.add_option("--engineered-kinematics", engineered_kinematics,
+                       "engineered: KDL on the description (nominal), on `bodyspace calibrate`'s "
+                       "URDFs (calibrated, with --calibration), or on the simulated arm as built "
+                       "(exact: a reference only a simulation has)")
+            ->check(CLI::IsMember({"nominal", "calibrated", "exact"}))
+            ->capture_default_str();
+        app.add_option("--calibration", calibrations,
+                       "ARM=DIR: the calibration artifact (or calibrated URDF) of an arm, for "
+                       "--engineered-kinematics calibrated; once per arm");
         app.add_flag("--serial", serial, "one arm at a time from the start");
         app.add_flag("--no-figures", no_figures, "do not write the PNG figures");
         app.add_flag("--no-robot-programs", no_robot_programs, "do not write VAL3 and ROS files");
@@ -56,6 +69,17 @@ int main(int argc, char** argv) {
           o.engineered.planner.cell.timing.speed_override =
               o.planning.planner.timing.speed_override;
           o.engineered.planner.cell.mutex_whole_cycle = serial;
+          o.engineered.planner.cell.kinematics =
+              plan::EngineeredKinematicsFromString(engineered_kinematics);
+          for (const std::string& c : calibrations) {
+            const std::size_t eq = c.find('=');
+            if (eq == std::string::npos || eq == 0 || eq + 1 == c.size()) {
+              throw Error("--calibration " + c + ": expected ARM=DIR");
+            }
+            std::filesystem::path path = c.substr(eq + 1);
+            if (std::filesystem::is_directory(path)) path /= "calibrated.urdf";
+            o.engineered.planner.cell.calibrated_urdfs[c.substr(0, eq)] = path.string();
+          }
           const plan::VerifiedPlan v = plan::RunPlanStage(o);
           std::cout << (verbose ? v.plan.FullReport() : v.BriefReport() + "\n");
           for (const auto& u : v.plan.unplaced) {

@@ -159,6 +159,11 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
                         {"detection_margin_m", detected ? options.detection_margin : 0.0},
                         {"speed_override", speed_override},
                         {"approach_height_m", options.planning.planner.approach_height}};
+  if (options.strategy == PlanStrategy::kEngineered) {
+    const EngineeredCellOptions& ec = options.engineered.planner.cell;
+    m.producer.options["engineered_kinematics"] = ToString(ec.kinematics);
+    for (const auto& [arm, urdf] : ec.calibrated_urdfs) writer.AddInput(arm + "/calibrated", urdf);
+  }
   m.metrics = {{"status", ToString(v.plan.status)},      {"insertions", v.plan.insertions},
                {"relocations", v.plan.relocations},      {"waits", v.plan.waits},
                {"makespan_s", v.plan.makespan},          {"unplaced", v.plan.unplaced.size()},

@@ -119,6 +119,9 @@ nlohmann::json RunCase(const io::CellDescription& reference, const Case& c, cons
   }
   learn::TrainBodyOptions ro = to;
   ro.time_budget_s = s.residual_budget_s;
+  // The residual is small and smooth (compliance, what the identification left): a small net
+  // learns it in a fraction of the paper-sized one's epoch time.
+  ro.hidden = {16, 16};
   learn::BodyModel correction;
   learn::TrainBodyModel(ro, q, residual, {"tcp_x", "tcp_y", "tcp_z", "flange_x", "flange_y", "flange_z"},
                         c.arm, &correction);

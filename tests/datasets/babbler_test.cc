@@ -24,12 +24,21 @@ BabbleOptions Small(const std::string& arm, unsigned seed = 1) {
   return o;
 }
 
+BabbleOptions PerfectTracker(BabbleOptions o) {
+  o.tracker.noise = 0.0;
+  o.tracker.frame_shift = 0.0;
+  o.tracker.frame_turn = 0.0;
+  o.tracker.lost_share = 0.0;
+  return o;
+}
+
 class BabbleEveryArm : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(BabbleEveryArm, SamplesRespectVolumeConeRangesSpeedAndTable) {
   const hw::Cell& cell = ReferenceCell();
   const hw::Arm& arm = cell.arm(GetParam());
-  const BabbleOptions o = Small(GetParam());
+  const hw::Arm& built = cell.true_arm(GetParam());
+  const BabbleOptions o = PerfectTracker(Small(GetParam()));
   io::BabbleLog log;
   const BabbleSummary s = RunBabble(cell, o, &log);
   ASSERT_TRUE(s.IsSuccess()) << s.BriefReport();
@@ -38,9 +47,10 @@ TEST_P(BabbleEveryArm, SamplesRespectVolumeConeRangesSpeedAndTable) {
   for (int i = 0; i < log.size(); ++i) {
     const hw::Joints q = log.q.row(i).transpose();
     ASSERT_TRUE(arm.WithinWorkingRange(q, 1e-9)) << "sample " << i;
+    // Decisions on the description, measurements of the arm as built.
     const Eigen::Vector3d tcp = arm.TcpInWorld(q);
-    EXPECT_LT((tcp - log.tcp.row(i).transpose()).norm(), 1e-12);
-    EXPECT_LT((arm.FlangeInWorld(q) - log.flange.row(i).transpose()).norm(), 1e-12);
+    EXPECT_LT((built.TcpInWorld(q) - log.tcp.row(i).transpose()).norm(), 1e-12);
+    EXPECT_LT((built.FlangeInWorld(q) - log.flange.row(i).transpose()).norm(), 1e-12);
     EXPECT_TRUE(InBabbleVolume(cell, o.volume, tcp, arm.ToolAxisInWorld(q)));
     EXPECT_GE(hw::TableClearance(arm, q), o.table_clearance - 1e-12);
     if (i > 0) {
@@ -69,14 +79,6 @@ TEST(Babble, DeterministicForASeed) {
   EXPECT_EQ(a.q, b.q);
   EXPECT_EQ(a.t, b.t);
   EXPECT_NE(a.q, c.q);
-}
-
-BabbleOptions PerfectTracker(BabbleOptions o) {
-  o.tracker.noise = 0.0;
-  o.tracker.frame_shift = 0.0;
-  o.tracker.frame_turn = 0.0;
-  o.tracker.lost_share = 0.0;
-  return o;
 }
 
 TEST(Babble, TrackerNoiseHasTheStatisticsAsked) {

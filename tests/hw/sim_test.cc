@@ -96,8 +96,9 @@ struct Closest {
   std::string rx_link, tx_link;
 };
 Closest ClosestPair(const io::Program& program, double t) {
-  const Arm& rx = ReferenceCell().arm("rx130b");
-  const Arm& tx = ReferenceCell().arm("tx90l");
+  // The simulator judges the arms as built.
+  const Arm& rx = ReferenceCell().true_arm("rx130b");
+  const Arm& tx = ReferenceCell().true_arm("tx90l");
   const auto rc = rx.CapsulesInWorld(ArmAt(*program.Find("rx130b"), t));
   const auto tc = tx.CapsulesInWorld(ArmAt(*program.Find("tx90l"), t));
   Closest best;

@@ -174,7 +174,8 @@ TEST(Calibration, CalibratedUrdfReproducesTheIdentifiedArm) {
   for (int k = 0; k < 50; ++k) {
     const Joints q = testing::RandomJoints(arm.work_lower(), arm.work_upper(), &rng);
     const Eigen::Vector3d tcp = arm.world_from_base * calibrated.BaseFromTcp(q).translation();
-    EXPECT_LT((tcp - built.TcpInWorld(q)).norm(), 1e-9);
+    // urdfdom writes 6 significant digits: rpy to 1e-7 rad, about 0.3 um at the tool.
+    EXPECT_LT((tcp - built.TcpInWorld(q)).norm(), 1e-6);
   }
 }
 

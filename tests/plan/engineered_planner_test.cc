@@ -3,8 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "datasets/scene_generator.h"
 #include "hw/sim.h"
+#include "io/error.h"
 #include "plan/planner_strategy.h"
 #include "tests/plan/layout.h"
 
@@ -18,8 +21,15 @@ const hw::Cell& Reference() {
   return cell;
 }
 
+// The planner's logic on the kinematics of the arms as built (the reference variant).
+EngineeredVerifiedOptions Exact() {
+  EngineeredVerifiedOptions o;
+  o.planner.cell.kinematics = EngineeredKinematics::kExact;
+  return o;
+}
+
 VerifiedPlan Checked(const io::Scene& scene) {
-  const VerifiedPlan v = PlanAndVerifyEngineered(Reference(), scene);
+  const VerifiedPlan v = PlanAndVerifyEngineered(Reference(), scene, Exact());
   std::cerr << v.BriefReport() << "\n" << v.plan.FullReport();
   for (const auto& a : v.attempts)
     std::cerr << "  attempt: " << a.verdict << " " << a.excluded << "\n";
@@ -84,6 +94,33 @@ TEST(Engineered, ZonesAndBand) {
   EXPECT_EQ(cell.ZoneState(1, arms[1].home()), 0);
   EXPECT_TRUE(cell.Usable(0, home0));
   EXPECT_FALSE(cell.Usable(0, home1));
+}
+
+TEST(Engineered, TheVariantsSolveOnTheirOwnKinematics) {
+  const hw::Cell& cell = Reference();
+  const io::Scene scene = Layout(cell, datasets::LayoutKind::kStructured, 101);
+  EngineeredCellOptions nominal;
+  EngineeredCellOptions exact = Exact().planner.cell;
+  const EngineeredCell on_description(cell, scene, nominal), on_truth(cell, scene, exact);
+  const hw::Joints q = cell.arms()[1].home();
+  EXPECT_EQ(on_description.arms()[1].TcpInWorld(q), cell.arms()[1].TcpInWorld(q));
+  EXPECT_EQ(on_truth.arms()[1].TcpInWorld(q), cell.true_arms()[1].TcpInWorld(q));
+  // KDL's chain is the rigid arm as built: within the compliance of the truth.
+  EXPECT_LT((on_truth.kdl(1).TcpInWorld(q) - cell.true_arms()[1].TcpInWorld(q)).norm(), 1e-3);
+  EXPECT_LT((on_description.kdl(1).TcpInWorld(q) - cell.arms()[1].TcpInWorld(q)).norm(), 1e-9);
+  EngineeredCellOptions calibrated;
+  calibrated.kinematics = EngineeredKinematics::kCalibrated;
+  EXPECT_THROW(EngineeredCell(cell, scene, calibrated), Error);
+}
+
+TEST(Engineered, OnAnExactCellTheDescriptionIsEnough) {
+  const hw::Cell exact_cell = hw::Cell::Load(
+      (std::filesystem::path(io::DataDirectory()) / "reference_cell" / "cell_exact.json").string());
+  ASSERT_FALSE(exact_cell.HasDeviations());
+  const io::Scene scene = Layout(exact_cell, datasets::LayoutKind::kStructured, 101);
+  const VerifiedPlan v = PlanAndVerifyEngineered(exact_cell, scene);  // nominal kinematics
+  ASSERT_TRUE(v.verified) << v.BriefReport();
+  EXPECT_EQ(v.plan.insertions, 6);
 }
 
 TEST(Engineered, InvalidOptionsAreReported) {

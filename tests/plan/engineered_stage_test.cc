@@ -27,6 +27,7 @@ TEST(EngineeredStage, WritesAVerifiedProgramAndEveryRobotFormatWithoutModels) {
 
   PlanStageOptions o;
   o.strategy = PlanStrategy::kEngineered;
+  o.engineered.planner.cell.kinematics = EngineeredKinematics::kExact;
   o.scene_path = dir / "scene.json";
   o.out_dir = dir / "plan";
   const VerifiedPlan v = RunPlanStage(o);

@@ -21,6 +21,9 @@ TEST(PlanBench, WritesResultsForEveryPlannerThatRan) {
   o.first_seed = 101;
   o.out_dir = dir / "bench";
   o.exact.time_limit = 3.0;
+  // The reference rows solve on the simulated arms as built, as `bench plan` does by default.
+  o.engineered.planner.cell.kinematics = EngineeredKinematics::kExact;
+  o.exact.cell.kinematics = EngineeredKinematics::kExact;
   const PlanBenchSummary s = RunPlanBench(o);
   ASSERT_EQ(s.status, PlanBenchStatus::kSuccess) << s.message;
   ASSERT_EQ(s.runs.size(), 3u);  // neural (not run: no models), engineered, exact
