@@ -102,9 +102,41 @@ Cell Cell::FromDescription(io::CellDescription description) {
   return cell;
 }
 
+const std::vector<Arm>& Cell::true_arms() const {
+  if (truth_forbidden_ > 0) {
+    throw Error(description_.source + ": the arms as built were read by " + truth_forbidden_by_ +
+                ", which may use only what a real cell knows (descriptions, learnt models, "
+                "calibrations)");
+  }
+  return true_arms_;
+}
+
 const Arm& Cell::true_arm(const std::string& name) const {
   arm(name);  // the error for an unknown name
-  return true_arms_[ArmIndex(name)];
+  return true_arms()[ArmIndex(name)];
+}
+
+Cell Cell::Believed(const std::map<std::string, io::ArmDeviation>& believed) const {
+  io::CellDescription d = description_;
+  for (io::ArmDescription& a : d.arms) {
+    a.deviation.reset();
+    const auto it = believed.find(a.name);
+    if (it == believed.end()) continue;
+    a.deviation = it->second;
+    a.deviation->compliance.reset();
+  }
+  return FromDescription(std::move(d));
+}
+
+Cell::TruthGuard::TruthGuard(const Cell& cell, std::string who)
+    : cell_(cell), previous_(cell.truth_forbidden_by_) {
+  ++cell_.truth_forbidden_;
+  cell_.truth_forbidden_by_ = std::move(who);
+}
+
+Cell::TruthGuard::~TruthGuard() {
+  --cell_.truth_forbidden_;
+  cell_.truth_forbidden_by_ = previous_;
 }
 
 bool Cell::HasDeviations() const {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -55,10 +56,32 @@ class Cell {
   const io::CellDescription& description() const { return description_; }
   const std::vector<Arm>& arms() const { return arms_; }
   const Arm& arm(const std::string& name) const;  // throws Error if unknown
-  const std::vector<Arm>& true_arms() const { return true_arms_; }
+  // Throw Error while a TruthGuard of this cell is alive: planning code runs under one, so a
+  // planner that reads what a real cell cannot know fails loudly.
+  const std::vector<Arm>& true_arms() const;
   const Arm& true_arm(const std::string& name) const;  // throws Error if unknown
   // True when some arm as built differs from its description.
   bool HasDeviations() const;
+
+  // This cell's description with each arm's deviations replaced by `believed` (arm name ->
+  // deviations; arms not named are believed to be their descriptions): a cell whose arms as
+  // built are what a planner believes them to be, for verification before a program is
+  // emitted. Compliance is dropped: a geometric belief.
+  Cell Believed(const std::map<std::string, io::ArmDeviation>& believed) const;
+
+  // While alive, true_arms() of `cell` throws. Not thread-safe with respect to other guards of
+  // the same cell; guards nest.
+  class TruthGuard {
+   public:
+    explicit TruthGuard(const Cell& cell, std::string who);
+    ~TruthGuard();
+    TruthGuard(const TruthGuard&) = delete;
+    TruthGuard& operator=(const TruthGuard&) = delete;
+
+   private:
+    const Cell& cell_;
+    std::string previous_;
+  };
   int ArmIndex(const std::string& name) const;    // -1 if unknown
   const io::TrayDescription& tray() const { return description_.tray; }
   const io::Catalogue& catalogue() const { return description_.catalogue; }
@@ -67,6 +90,8 @@ class Cell {
   io::CellDescription description_;
   std::vector<Arm> arms_;
   std::vector<Arm> true_arms_;
+  mutable int truth_forbidden_ = 0;
+  mutable std::string truth_forbidden_by_;
 };
 
 }  // namespace bodyspace::hw

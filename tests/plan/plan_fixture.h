@@ -67,6 +67,8 @@ inline ArmModels TrainArmModels(const hw::Arm& arm, const hw::Cell& cell,
   key.precision(9);
   key << recipe << arm.name() << arm.description.base_position.transpose()
       << arm.description.base_yaw << arm.work_lower().transpose() << arm.work_upper().transpose();
+  // The models are learnt from the arm as built, so its deviations are part of the key.
+  if (arm.description.deviation) key << io::ArmDeviationToJson(*arm.description.deviation).dump();
   const std::filesystem::path dir =
       ModelCacheDir() / (arm.name() + "_" + io::Sha256Hex(key.str()).substr(0, 12));
   const std::filesystem::path body_file = dir / "body.json";
