@@ -48,6 +48,9 @@ CalibrationSummary RunCalibrateStage(const CalibrateStageOptions& options) {
   const CalibrationSummary summary = CalibrateArm(described, log, options.calibration);
   io::WriteFileAtomic(writer.PathFor("calibrated.urdf"),
                       CalibratedUrdf(described.description.urdf, summary.deviation));
+  // The residual as a babbling log, for `train-body --log DIR/residual.csv` (the correction).
+  const Arm calibrated = ApplyDeviation(described, summary.deviation);
+  io::WriteBabbleLog(writer.PathFor("residual.csv").string(), ResidualLog(calibrated, log));
   io::WriteFileAtomic(writer.PathFor("deviation.json"),
                       io::ArmDeviationToJson(summary.deviation).dump(2) + "\n");
   nlohmann::json report;
@@ -69,6 +72,7 @@ CalibrationSummary RunCalibrateStage(const CalibrateStageOptions& options) {
   m.metrics["parameters_identified"] = static_cast<int>(summary.identified.size());
   m.metrics["residual_before_rmse_mm"] = summary.before.rms * 1e3;
   m.metrics["residual_after_rmse_mm"] = summary.after.rms * 1e3;
+  m.metrics["residual_after_p99_mm"] = summary.after.p99 * 1e3;
   m.metrics["residual_after_max_mm"] = summary.after.max * 1e3;
   writer.Commit();
   return summary;

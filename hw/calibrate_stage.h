@@ -8,7 +8,8 @@ namespace bodyspace::hw {
 
 // `bodyspace calibrate`: a classical kinematic calibration of one arm from a tracker-measured
 // babbling log -> artifact with the calibrated URDF (calibrated.urdf), the identified deviations
-// in the cell file's form (deviation.json) and the report (report.json).
+// in the cell file's form (deviation.json), the report (report.json) and what the calibration
+// leaves unexplained as a babbling log (residual.csv: measured minus calibrated points).
 struct CalibrateStageOptions {
   std::string cell_path;  // empty: the built-in reference cell
   std::string log_path;   // babble artifact or babble.csv

@@ -278,6 +278,16 @@ std::string CalibrationSummary::FullReport() const {
   return s.str();
 }
 
+io::BabbleLog ResidualLog(const Arm& calibrated, const io::BabbleLog& log) {
+  io::BabbleLog r = log;
+  for (int i = 0; i < log.size(); ++i) {
+    const RobotModel::EndPoints e = calibrated.EndPointsInWorld(log.q.row(i).transpose());
+    r.tcp.row(i) = log.tcp.row(i) - e.tcp.transpose();
+    r.flange.row(i) = log.flange.row(i) - e.flange.transpose();
+  }
+  return r;
+}
+
 std::string CalibratedUrdf(const std::string& urdf_path, const io::ArmDeviation& deviation) {
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(io::ReadFile(urdf_path));
   Require(model != nullptr, urdf_path, "not a valid URDF");

@@ -62,6 +62,11 @@ std::vector<int> IdentifiableParameters(const Arm& described, const io::BabbleLo
 CalibrationSummary CalibrateArm(const Arm& described, const io::BabbleLog& log,
                                 const CalibrationOptions& options = {});
 
+// What `calibrated` leaves unexplained in `log`: the log with its TCP and flange columns
+// replaced by measured minus calibrated positions (m). A body model trained on it is a learnt
+// correction of the calibrated description (joint compliance, what the identification left).
+io::BabbleLog ResidualLog(const Arm& calibrated, const io::BabbleLog& log);
+
 // The description `urdf_path` with `deviation`'s geometric part folded in: zero offsets and
 // joint origin errors into the revolute joints' origins, the base error into the first joint's
 // origin (the base link stays where the cell puts it), the tool error into the origin of the

@@ -271,6 +271,22 @@ RegressProfile PinnedProfile(const std::string& name) {
                         "--threads", "2", "--time-budget", "0", "--seed", seed},
                        "models/" + arm + "/body",
                        ""});
+    // What the cell knows of the arm as built: a calibration from the babbling log and a small
+    // network on its residual, the planner's belief about where the tool is.
+    p.steps.push_back({"calibrate/" + arm,
+                       "calibrate",
+                       {"--log", "{out}/" + arm + "/babble", "--out",
+                        "{out}/models/" + arm + "/calibration"},
+                       "models/" + arm + "/calibration",
+                       ""});
+    p.steps.push_back({"train-correction/" + arm,
+                       "train-body",
+                       {"--log", "{out}/models/" + arm + "/calibration/residual.csv", "--out",
+                        "{out}/models/" + arm + "/correction", "--hidden", "16", "16", "--epochs",
+                        quick ? "40" : "80", "--restarts", "1", "--threads", "2", "--time-budget",
+                        "0", "--seed", seed},
+                       "models/" + arm + "/correction",
+                       ""});
     p.steps.push_back({"train-space/" + arm,
                        "train-space",
                        {"--cloud", "{out}/" + arm + "/babble/tcp.pcd", "--out",

@@ -1,5 +1,7 @@
 #include "plan/arm_models.h"
 
+#include <map>
+
 #include "io/error.h"
 #include "io/manifest.h"
 #include "io/reward_field_format.h"
@@ -67,9 +69,11 @@ learn::RewardField LoadLearntReward(const std::string& arm, const std::filesyste
 }
 
 ArmModels MakeArmModels(const hw::Arm& arm, learn::BodyModel body, learn::SpaceMap map,
-                        const learn::RewardOptions& reward) {
+                        const learn::RewardOptions& reward, std::optional<ArmBelief> belief,
+                        double body_error) {
   ArmModels m;
   m.arm = arm.name();
+  m.belief = belief ? std::move(*belief) : FitDescriptionToBody(arm, body, body_error);
   m.body = std::move(body);
   m.map = std::move(map);
   // The reward prefers the arm's own side: the y of its base in the world.
@@ -100,7 +104,16 @@ std::vector<ArmModels> LoadArmModels(const hw::Cell& cell, const std::filesystem
       throw Error("arm " + arm.name() + ": " + (dir / "body").string() + " is the body model of " +
                   body.arm());
     }
-    ArmModels m = MakeArmModels(arm, std::move(body), std::move(map), reward);
+    // The body model's held-out error, when its artifact records it.
+    double body_error = 1e-3;
+    if (std::filesystem::is_directory(dir / "body")) {
+      const io::Manifest bm = io::ReadAndVerifyArtifact(dir / "body", "body-model");
+      if (bm.metrics.contains("test_p99_mm") && bm.metrics["test_p99_mm"].is_number()) {
+        body_error = bm.metrics["test_p99_mm"].get<double>() * 1e-3;
+      }
+    }
+    ArmModels m = MakeArmModels(arm, std::move(body), std::move(map), reward,
+                                LoadArmBelief(arm.name(), dir), body_error);
     if (source == RewardSource::kLearnt) m.reward = LoadLearntReward(arm.name(), dir, m.map);
     models.push_back(std::move(m));
   }
@@ -112,14 +125,28 @@ PlanningSpace::PlanningSpace(const hw::Cell& cell, const std::vector<ArmModels>&
     : cell_(cell), models_(models) {
   Require(models.size() == cell.arms().size(), "PlanningSpace",
           "one ArmModels per arm of the cell");
+  std::map<std::string, io::ArmDeviation> believed;
   for (std::size_t a = 0; a < models.size(); ++a) {
     Require(models[a].arm == cell.arms()[a].name(), "PlanningSpace", "models in the cell's order");
-    // The simulated cell's sensors read the arms as built at any configuration: an oracle that a
-    // real cell does not have (its controller reports the nominal kinematics).
-    sensors_.push_back(closed_loop ? std::make_unique<SimulatedTcpSensor>(cell.true_arms()[a])
-                                   : nullptr);
-    jaw_sensors_.push_back(std::make_unique<SimulatedJawSensor>(cell.true_arms()[a]));
+    believed[models[a].arm] = models[a].belief.deviation;
   }
+  believed_ = std::make_unique<hw::Cell>(cell.Believed(believed));
+  for (std::size_t a = 0; a < models.size(); ++a) {
+    const ArmBelief& b = models[a].belief;
+    const hw::Arm& arm = believed_->true_arms()[a];
+    // A belief fitted to the body model would only echo it: the loop stays open there.
+    const bool close = closed_loop && b.measured;
+    sensors_.push_back(close ? std::make_unique<BeliefTcpSensor>(
+                                   arm, b.correction ? &*b.correction : nullptr)
+                             : nullptr);
+    jaw_sensors_.push_back(std::make_unique<KinematicJawSensor>(arm));
+  }
+}
+
+double PlanningSpace::belief_error() const {
+  double e = 0.0;
+  for (const ArmModels& m : models_) e = std::max(e, m.belief.error_bound);
+  return e;
 }
 
 }  // namespace bodyspace::plan

@@ -112,7 +112,23 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
       sim->part_object_margin += options.detection_margin;
     }
   }
-  VerifiedPlan v = neural ? PlanAndVerify(PlanningSpace(cell, models), scene, planning)
+  // Planning reads only what a real cell knows: the arms as built are out of reach until the
+  // plan is written (the exact engineered reference excepted: it is the simulation's truth).
+  std::optional<hw::Cell::TruthGuard> guard;
+  if (neural || options.engineered.planner.cell.kinematics != EngineeredKinematics::kExact) {
+    guard.emplace(cell, "bodyspace plan");
+  }
+  std::optional<PlanningSpace> space;
+  std::optional<hw::Cell> engineered_belief;
+  if (neural) {
+    space.emplace(cell, models);
+  } else {
+    engineered_belief = EngineeredBelief(cell, engineered.planner.cell);
+  }
+  const hw::Cell& believed = neural              ? space->believed_cell()
+                             : engineered_belief ? *engineered_belief
+                                                 : cell;
+  VerifiedPlan v = neural ? PlanAndVerify(*space, scene, planning)
                           : PlanAndVerifyEngineered(cell, scene, engineered);
   if (!v.verified) return v;  // the writer removes its staging directory
 
@@ -137,9 +153,9 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
     // The Gantt chart of the verified execution (same times as planned).
     hw::SimOptions so = planning.sim;
     so.record_traces = true;
-    const hw::SimulationSummary traced = hw::Simulate(cell, scene, v.plan.program, so);
+    const hw::SimulationSummary traced = hw::Simulate(believed, scene, v.plan.program, so);
     hw::SimGantt(traced).SavePng(writer.PathFor("figures/gantt.png").string());
-    hw::SimTopView(cell, scene, traced).SavePng(writer.PathFor("figures/top_view.png").string());
+    hw::SimTopView(believed, scene, traced).SavePng(writer.PathFor("figures/top_view.png").string());
   }
   writer.AddInput("cell", cell_path);
   writer.AddInput("scene", options.scene_path);

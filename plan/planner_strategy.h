@@ -1,5 +1,7 @@
 #pragma once
 
+#include <optional>
+
 #include <string>
 
 #include "hw/cell.h"
@@ -29,6 +31,10 @@ struct EngineeredVerifiedOptions {
 
   bool IsValid(std::string* error) const;
 };
+
+// The cell the engineered baseline verifies on: the descriptions (nominal), the calibrated
+// descriptions (calibrated), or nullopt for the exact reference (the cell itself).
+std::optional<hw::Cell> EngineeredBelief(const hw::Cell& cell, const EngineeredCellOptions& o);
 
 VerifiedPlan PlanAndVerifyEngineered(const hw::Cell& cell, const io::Scene& scene,
                                      const EngineeredVerifiedOptions& options = {});

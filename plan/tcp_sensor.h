@@ -20,7 +20,8 @@ class TcpSensor {
   virtual Reading Measure(const hw::Joints& q) const = 0;
 };
 
-// The simulated cell's sensor: hw's true kinematics of one arm.
+// A perfect measurement of an arm's kinematics: tests and benchmarks hand it an arm as built to
+// measure PMP against the truth. The planner never does (plan/arm_belief.h has its sensor).
 class SimulatedTcpSensor : public TcpSensor {
  public:
   explicit SimulatedTcpSensor(const hw::Arm& arm) : arm_(arm) {}

@@ -1,5 +1,7 @@
 #include "plan/verified_planning.h"
 
+#include <algorithm>
+
 #include <chrono>
 #include <sstream>
 
@@ -100,6 +102,19 @@ VerifiedPlan VerifyByReplanning(const hw::Cell& cell, const io::Scene& scene,
   return out;
 }
 
+hw::SimOptions BeliefSimOptions(const hw::SimOptions& sim, double belief_error) {
+  hw::SimOptions o = sim;
+  // A tolerance the belief's error eats entirely is kept at a sliver, so the simulator names
+  // the part it cannot be sure of instead of passing it.
+  constexpr double kSliver = 1e-5;  // m
+  o.world.grasp_position_tolerance = std::max(kSliver, sim.world.grasp_position_tolerance - belief_error);
+  o.world.insertion_tolerance = std::max(kSliver, sim.world.insertion_tolerance - belief_error);
+  o.arm_object_margin += belief_error;
+  o.arm_arm_margin += 2.0 * belief_error;  // both arms may be off
+  o.arm_table_margin += belief_error;
+  return o;
+}
+
 VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
                            const VerifiedPlanningOptions& options) {
   std::string error;
@@ -111,8 +126,11 @@ VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
   }
   AssemblyPlannerOptions planner_options = options.planner;
   planner_options.centring_fingers = options.sim.world.centring_fingers;
+  // Verified on what the planner believes, never on the arms as built: the believed cell, its
+  // tolerances narrowed and its margins widened by how far the belief may be off.
+  const hw::SimOptions sim = BeliefSimOptions(options.sim, space.belief_error());
   return VerifyByReplanning(
-      space.cell(), scene, options.sim, options.max_attempts,
+      space.believed_cell(), scene, sim, options.max_attempts,
       [&](const AssemblyProblem& problem, bool conservative) {
         AssemblyPlannerOptions o = planner_options;
         o.serialise_all = conservative;

@@ -67,6 +67,11 @@ struct VerifiedPlan {
   std::string BriefReport() const;
 };
 
+// The simulator options verification on a belief uses: grasp and insertion tolerances narrowed
+// by `belief_error` (m), the arm-object and table margins widened by it, the arm-arm margin by
+// twice it.
+hw::SimOptions BeliefSimOptions(const hw::SimOptions& sim, double belief_error);
+
 VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
                            const VerifiedPlanningOptions& options = {});
 

@@ -24,6 +24,9 @@
 #include "io/space_map_format.h"
 #include "learn/body_training.h"
 #include "learn/space_training.h"
+#include "hw/kinematic_calibration.h"
+#include "io/atomic_file.h"
+#include "io/json_fields.h"
 #include "plan/arm_models.h"
 
 namespace bodyspace::plan::testing {
@@ -73,10 +76,22 @@ inline ArmModels TrainArmModels(const hw::Arm& arm, const hw::Cell& cell,
       ModelCacheDir() / (arm.name() + "_" + io::Sha256Hex(key.str()).substr(0, 12));
   const std::filesystem::path body_file = dir / "body.json";
   const std::filesystem::path map_dir = dir / "space";
-  if (std::filesystem::exists(body_file) && std::filesystem::exists(map_dir / "edges.mtx")) {
+  const std::filesystem::path deviation_file = dir / "deviation.json";
+  const std::filesystem::path correction_file = dir / "correction.json";
+  const std::filesystem::path bound_file = dir / "bound.json";
+  if (std::filesystem::exists(body_file) && std::filesystem::exists(map_dir / "edges.mtx") &&
+      std::filesystem::exists(bound_file)) {
     try {
+      ArmBelief belief;
+      belief.source = "calibration+correction";
+      belief.measured = true;
+      belief.deviation = io::ArmDeviationFromJson(
+          io::JsonFields(io::ReadJsonFile(deviation_file.string()), deviation_file.string()));
+      belief.correction = learn::BodyModel::Load(correction_file);
+      belief.error_bound = io::ReadJsonFile(bound_file.string()).at("p99_m").get<double>();
       return MakeArmModels(arm, learn::BodyModel::Load(body_file),
-                           learn::SpaceMap::FromFiles(io::ReadSpaceMapFiles(map_dir)));
+                           learn::SpaceMap::FromFiles(io::ReadSpaceMapFiles(map_dir)), {},
+                           std::move(belief));
     } catch (const std::exception&) {
       // A broken cache is retrained.
     }
@@ -102,13 +117,32 @@ inline ArmModels TrainArmModels(const hw::Arm& arm, const hw::Cell& cell,
   learn::SpaceMap map;
   const auto ss = learn::RunSpaceTraining(so, points, &map);
   if (!ss.IsUsable()) throw std::runtime_error("train-space failed: " + ss.BriefReport());
+  // What the cell knows of the arm as built: a calibration from the same log and a small
+  // network on its residual, as `bodyspace calibrate` and `train-body --hidden 16,16` make them.
+  const hw::CalibrationSummary calibration = hw::CalibrateArm(arm, log);
+  const hw::Arm calibrated = hw::ApplyDeviation(arm, calibration.deviation);
+  learn::TrainBodyOptions ct = t;
+  ct.hidden = {16, 16};
+  ct.lm.max_epochs = 60;
+  learn::BodyModel correction;
+  const auto cs = learn::RunTrainBody(ct, hw::ResidualLog(calibrated, log), arm.name(), &correction);
+  if (!cs.ok()) throw std::runtime_error("correction failed: " + cs.BriefReport());
+  ArmBelief belief;
+  belief.source = "calibration+correction";
+  belief.measured = true;
+  belief.deviation = calibration.deviation;
+  belief.error_bound = cs.test.p99_mm * 1e-3;
+  belief.correction = correction;
   std::filesystem::create_directories(map_dir);
   io::WriteBodyModel(body_file.string(), body.ToData());
   io::WriteSpaceMapFiles(map_dir, map.ToFiles());
-  return MakeArmModels(arm, std::move(body), std::move(map));
+  io::WriteFileAtomic(deviation_file, io::ArmDeviationToJson(belief.deviation).dump(2));
+  io::WriteBodyModel(correction_file.string(), correction.ToData());
+  io::WriteFileAtomic(bound_file, nlohmann::json{{"p99_m", belief.error_bound}}.dump());
+  return MakeArmModels(arm, std::move(body), std::move(map), {}, std::move(belief));
 }
 
-inline std::vector<ArmModels> CellModels(const hw::Cell& cell, const std::string& recipe = "v2") {
+inline std::vector<ArmModels> CellModels(const hw::Cell& cell, const std::string& recipe = "v3") {
   std::vector<ArmModels> models;
   for (const hw::Arm& arm : cell.arms()) models.push_back(TrainArmModels(arm, cell, recipe));
   return models;
@@ -123,6 +157,19 @@ inline void WriteModelsDir(const std::filesystem::path& dir, const std::vector<A
     io::WriteSpaceMapFiles(writer.PathFor(io::kSpaceMapNodesFile).parent_path(), m.map.ToFiles());
     writer.manifest().metrics = {{"format", io::kSpaceMapFormat}, {"arm", m.arm}};
     writer.Commit();
+    if (!m.belief.measured) continue;
+    // The belief as `bodyspace calibrate` and `train-body` write it.
+    io::ArtifactWriter calibration(dir / m.arm / "calibration", "calibration", false);
+    io::WriteFileAtomic(calibration.PathFor("deviation.json"),
+                        io::ArmDeviationToJson(m.belief.deviation).dump(2));
+    calibration.manifest().metrics = {{"arm", m.arm}, {"residual_after_p99_mm", 1.0}};
+    calibration.Commit();
+    if (!m.belief.correction) continue;
+    io::ArtifactWriter correction(dir / m.arm / "correction", "body-model", false);
+    io::WriteBodyModel(correction.PathFor(io::kBodyModelFileName).string(),
+                       m.belief.correction->ToData());
+    correction.manifest().metrics = {{"arm", m.arm}, {"test_p99_mm", m.belief.error_bound * 1e3}};
+    correction.Commit();
   }
 }
 
