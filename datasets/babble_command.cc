@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
         app.add_option("--encoder-resolution", o.babble.tracker.encoder_resolution,
                        "record joints quantised to this many rad per count (0: exact)")
             ->capture_default_str();
-        app.add_option("--min-z", o.babble.volume.min_z, "babbling volume bottom (m above the tray)")
+        app.add_option("--min-z", o.babble.volume.min_z,
+                       "babbling volume bottom (m above the tray)")
             ->capture_default_str();
         app.add_option("--max-z", o.babble.volume.max_z, "babbling volume top (m above the tray)")
             ->capture_default_str();

@@ -73,7 +73,8 @@ nlohmann::json OptionsToJson(const BabbleStageOptions& o, const std::string& cel
   j["sample_rate_hz"] = b.sample_rate;
   j["speed_override"] = b.speed_override;
   j["acceleration_override"] = b.acceleration_override;
-  j["volume"] = {{"min_z_m", b.volume.min_z}, {"max_z_m", b.volume.max_z}, {"cone_rad", b.volume.cone}};
+  j["volume"] = {
+      {"min_z_m", b.volume.min_z}, {"max_z_m", b.volume.max_z}, {"cone_rad", b.volume.cone}};
   if (b.volume.min_xy) {
     j["volume"]["min_xy_m"] = {b.volume.min_xy->x(), b.volume.min_xy->y()};
     j["volume"]["max_xy_m"] = {b.volume.max_xy->x(), b.volume.max_xy->y()};
@@ -165,7 +166,8 @@ BabbleSummary DryRun(const hw::Cell& cell, const BabbleStageOptions& options) {
 BabbleSummary RunBabbleStage(const BabbleStageOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw Error("invalid options: " + error);
-  const std::string cell_path = options.cell_path.empty() ? io::ReferenceCellPath() : options.cell_path;
+  const std::string cell_path =
+      options.cell_path.empty() ? io::ReferenceCellPath() : options.cell_path;
   const hw::Cell cell = hw::Cell::Load(cell_path);
   const hw::Arm& arm = cell.arm(options.babble.arm);
   if (options.dry_run) return DryRun(cell, options);

@@ -20,13 +20,16 @@ bool BabbleOptions::IsValid(std::string* error) const {
   };
   if (arm.empty()) return fail("arm: empty, name one of the cell's arms");
   if (samples < 1) return fail("samples = " + std::to_string(samples) + ": must be >= 1");
-  if (!(sample_rate > 0.0 && sample_rate <= 1000.0)) return fail("sample_rate: must be in (0, 1000] Hz");
-  if (!(speed_override > 0.0 && speed_override <= 1.0)) return fail("speed_override: must be in (0, 1]");
+  if (!(sample_rate > 0.0 && sample_rate <= 1000.0))
+    return fail("sample_rate: must be in (0, 1000] Hz");
+  if (!(speed_override > 0.0 && speed_override <= 1.0))
+    return fail("speed_override: must be in (0, 1]");
   if (!(acceleration_override > 0.0 && acceleration_override <= 1.0)) {
     return fail("acceleration_override: must be in (0, 1]");
   }
   if (!(volume.max_z > volume.min_z)) return fail("volume: max_z must exceed min_z");
-  if (!(volume.cone > 0.0 && volume.cone <= M_PI)) return fail("volume.cone: must be in (0, pi] rad");
+  if (!(volume.cone > 0.0 && volume.cone <= M_PI))
+    return fail("volume.cone: must be in (0, pi] rad");
   if (volume.min_xy.has_value() != volume.max_xy.has_value()) {
     return fail("volume: give both min_xy and max_xy or neither");
   }
@@ -50,8 +53,10 @@ bool TrackerOptions::IsValid(std::string* error) const {
     return false;
   };
   if (!(noise >= 0.0 && noise <= 0.005)) return fail("noise: must be in [0, 0.005] m");
-  if (!(frame_shift >= 0.0 && frame_shift <= 0.01)) return fail("frame_shift: must be in [0, 0.01] m");
-  if (!(frame_turn >= 0.0 && frame_turn <= 0.01)) return fail("frame_turn: must be in [0, 0.01] rad");
+  if (!(frame_shift >= 0.0 && frame_shift <= 0.01))
+    return fail("frame_shift: must be in [0, 0.01] m");
+  if (!(frame_turn >= 0.0 && frame_turn <= 0.01))
+    return fail("frame_turn: must be in [0, 0.01] rad");
   if (!(lost_share >= 0.0 && lost_share < 0.5)) return fail("lost_share: must be in [0, 0.5)");
   if (!(encoder_resolution >= 0.0 && encoder_resolution <= 1e-2)) {
     return fail("encoder_resolution: must be in [0, 0.01] rad");
@@ -61,9 +66,12 @@ bool TrackerOptions::IsValid(std::string* error) const {
 
 const char* ToString(BabbleStatus status) {
   switch (status) {
-    case BabbleStatus::kSuccess: return "success";
-    case BabbleStatus::kInvalidOptions: return "invalid options";
-    case BabbleStatus::kVolumeUnreachable: return "volume unreachable";
+    case BabbleStatus::kSuccess:
+      return "success";
+    case BabbleStatus::kInvalidOptions:
+      return "invalid options";
+    case BabbleStatus::kVolumeUnreachable:
+      return "volume unreachable";
     case BabbleStatus::kUnsafeStart:
       return "unsafe start";
     case BabbleStatus::kDriverFailed:
@@ -205,7 +213,8 @@ BabbleSummary RunBabble(const hw::Cell& cell, const BabbleOptions& options, io::
     for (int k = 0; k < 3; ++k) shift[k] = tracker.frame_shift * gauss(noise_rng);
     for (int k = 0; k < 3; ++k) turn[k] = tracker.frame_turn * gauss(noise_rng);
     tracker_error.translation() = shift;
-    if (turn.norm() > 0.0) tracker_error.linear() = Eigen::AngleAxisd(turn.norm(), turn.normalized()).toRotationMatrix();
+    if (turn.norm() > 0.0)
+      tracker_error.linear() = Eigen::AngleAxisd(turn.norm(), turn.normalized()).toRotationMatrix();
   }
   auto measure = [&](const Eigen::Vector3d& p) {
     Eigen::Vector3d m = tracker_error * p;
@@ -226,8 +235,8 @@ BabbleSummary RunBabble(const hw::Cell& cell, const BabbleOptions& options, io::
     for (int k = 0; k < options.max_goal_draws; ++k) {
       Joints q;
       for (int i = 0; i < 6; ++i) q[i] = lo[i] + unit(rng) * (hi[i] - lo[i]);
-      const bool ok_volume =
-          !in_volume || InBabbleVolume(cell, options.volume, arm.TcpInWorld(q), arm.ToolAxisInWorld(q));
+      const bool ok_volume = !in_volume || InBabbleVolume(cell, options.volume, arm.TcpInWorld(q),
+                                                          arm.ToolAxisInWorld(q));
       if (ok_volume && clear_of_table(q)) {
         *goal = q;
         return true;
@@ -239,7 +248,8 @@ BabbleSummary RunBabble(const hw::Cell& cell, const BabbleOptions& options, io::
   // The path is safe when every configuration on it, at <= 1 deg of joint motion per step, is.
   auto path_clear = [&](const Joints& a, const Joints& b) {
     const double max_step = M_PI / 180.0;
-    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / max_step)));
+    const int steps =
+        std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / max_step)));
     for (int s = 1; s <= steps; ++s) {
       if (!clear_of_table(a + (b - a) * (static_cast<double>(s) / steps))) return false;
     }

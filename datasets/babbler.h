@@ -23,7 +23,7 @@ struct BabbleVolume {
 // world frame, as a real cell records babbling: the controller's own TCP is its nominal
 // kinematics and would teach a body model nothing about the arm as built.
 struct TrackerOptions {
-  double noise = 5e-5;         // m, sigma of Gaussian noise per axis on every measured point
+  double noise = 5e-5;  // m, sigma of Gaussian noise per axis on every measured point
   // The tracker's registration to the world frame is known only up to a small rigid error,
   // drawn once per run from the seed: sigma of its translation (m) and rotation (rad, per axis).
   double frame_shift = 5e-5;
@@ -78,8 +78,8 @@ struct BabbleSummary {
   BabbleStatus status = BabbleStatus::kInvalidOptions;
   std::string message;
   std::string arm;
-  int samples = 0;              // kept
-  int samples_seen = 0;         // sampled along the moves
+  int samples = 0;       // kept
+  int samples_seen = 0;  // sampled along the moves
   int moves = 0;
   int goals_rejected = 0;       // drawn but outside the volume or in the table
   int samples_lost = 0;         // in the volume but lost by the tracker

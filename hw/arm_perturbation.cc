@@ -16,12 +16,12 @@ constexpr double kDegree = M_PI / 180.0;
 
 // The shape of an uncalibrated arm's errors, before scaling to the profile's RMS target
 // (sigma per component; notebooks_docs/true_arms.md gives the sources).
-constexpr double kZeroOffsetSigma = 0.01 * kDegree;    // mastering
-constexpr double kOriginShiftSigma = 0.1e-3;           // machining and assembly, m
-constexpr double kOriginTurnSigma = 0.01 * kDegree;    // axis misalignment
-constexpr double kBaseShiftSigma = 0.3e-3;             // base registration, m
+constexpr double kZeroOffsetSigma = 0.01 * kDegree;  // mastering
+constexpr double kOriginShiftSigma = 0.1e-3;         // machining and assembly, m
+constexpr double kOriginTurnSigma = 0.01 * kDegree;  // axis misalignment
+constexpr double kBaseShiftSigma = 0.3e-3;           // base registration, m
 constexpr double kBaseTurnSigma = 0.01 * kDegree;
-constexpr double kToolShiftSigma = 0.1e-3;             // tool flange fit, m
+constexpr double kToolShiftSigma = 0.1e-3;  // tool flange fit, m
 constexpr double kToolTiltSigma = 0.02 * kDegree;
 
 // Link masses from the links' lengths (upper arm and forearm as hollow castings, motors at the
@@ -89,8 +89,8 @@ const char* ToString(DeviationProfile profile) {
 }
 
 DeviationProfile DeviationProfileFromString(const std::string& name) {
-  for (DeviationProfile p : {DeviationProfile::kUncalibrated, DeviationProfile::kCalibrated,
-                             DeviationProfile::kExact}) {
+  for (DeviationProfile p :
+       {DeviationProfile::kUncalibrated, DeviationProfile::kCalibrated, DeviationProfile::kExact}) {
     if (name == ToString(p)) return p;
   }
   throw Error("unknown deviation profile \"" + name + "\" (uncalibrated, calibrated, exact)");
@@ -115,7 +115,8 @@ std::vector<Joints> TrayWorkspaceConfigurations(const Arm& arm, int count, unsig
   // Far more draws than kept: an arm reaches only its side of the tray.
   for (int draw = 0; draw < 40 * count && static_cast<int>(out.size()) < count; ++draw) {
     const Eigen::Vector3d p(Uniform(rng, tray.min_xy.x(), tray.max_xy.x()),
-                            Uniform(rng, tray.min_xy.y(), tray.max_xy.y()), Uniform(rng, min_z, max_z));
+                            Uniform(rng, tray.min_xy.y(), tray.max_xy.y()),
+                            Uniform(rng, min_z, max_z));
     const double j6 = Uniform(rng, arm.work_lower()[5], arm.work_upper()[5]);
     Joints start = 0.5 * (arm.work_lower() + arm.work_upper());
     start[5] = j6;

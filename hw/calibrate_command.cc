@@ -27,8 +27,8 @@ int main(int argc, char** argv) {
         app.add_flag("-v,--verbose", verbose, "list the identified and the dropped parameters");
         return [&]() {
           const hw::CalibrationSummary summary = hw::RunCalibrateStage(o);
-          std::cout << (verbose ? summary.FullReport() : summary.BriefReport() + "\n")
-                    << "wrote " << o.out_dir << "\n";
+          std::cout << (verbose ? summary.FullReport() : summary.BriefReport() + "\n") << "wrote "
+                    << o.out_dir << "\n";
           return 0;
         };
       });

@@ -10,8 +10,11 @@ namespace bodyspace::hw {
 namespace {
 
 nlohmann::json StatsJson(const TcpErrorStats& s) {
-  return {{"rmse_mm", s.rms * 1e3}, {"p95_mm", s.p95 * 1e3}, {"p99_mm", s.p99 * 1e3},
-          {"max_mm", s.max * 1e3}, {"samples", s.samples}};
+  return {{"rmse_mm", s.rms * 1e3},
+          {"p95_mm", s.p95 * 1e3},
+          {"p99_mm", s.p99 * 1e3},
+          {"max_mm", s.max * 1e3},
+          {"samples", s.samples}};
 }
 
 }  // namespace
@@ -29,7 +32,8 @@ bool CalibrateStageOptions::IsValid(std::string* error) const {
 CalibrationSummary RunCalibrateStage(const CalibrateStageOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw Error("invalid options: " + error);
-  const std::string cell_path = options.cell_path.empty() ? io::ReferenceCellPath() : options.cell_path;
+  const std::string cell_path =
+      options.cell_path.empty() ? io::ReferenceCellPath() : options.cell_path;
   const Cell cell = Cell::Load(cell_path);
   std::string arm_name;
   const io::BabbleLog log = io::ReadBabbleInput(options.log_path, &arm_name);

@@ -82,7 +82,7 @@ class Cell {
     const Cell& cell_;
     std::string previous_;
   };
-  int ArmIndex(const std::string& name) const;    // -1 if unknown
+  int ArmIndex(const std::string& name) const;  // -1 if unknown
   const io::TrayDescription& tray() const { return description_.tray; }
   const io::Catalogue& catalogue() const { return description_.catalogue; }
 

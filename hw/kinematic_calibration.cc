@@ -39,7 +39,10 @@ class PositionResiduals {
  public:
   PositionResiduals(const Arm& described, const io::BabbleLog& log, std::vector<int> samples,
                     std::vector<int> free, bool use_flange)
-      : described_(described), log_(log), samples_(std::move(samples)), free_(std::move(free)),
+      : described_(described),
+        log_(log),
+        samples_(std::move(samples)),
+        free_(std::move(free)),
         per_sample_(use_flange ? 6 : 3) {}
 
   int values() const { return per_sample_ * static_cast<int>(samples_.size()); }
@@ -106,7 +109,8 @@ struct LmFunctor : Eigen::DenseFunctor<double> {
   int* count;
 };
 
-TcpErrorStats TcpResiduals(const Arm& arm, const io::BabbleLog& log, const std::vector<int>& samples) {
+TcpErrorStats TcpResiduals(const Arm& arm, const io::BabbleLog& log,
+                           const std::vector<int>& samples) {
   std::vector<double> e;
   e.reserve(samples.size());
   double sum = 0.0;
@@ -157,7 +161,8 @@ bool CalibrationOptions::IsValid(std::string* error) const {
     return false;
   };
   if (max_evaluations < 1) return fail("max_evaluations: must be >= 1");
-  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) return fail("rank_tolerance: must be in (0, 1)");
+  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0))
+    return fail("rank_tolerance: must be in (0, 1)");
   if (identifiability_samples < 20) return fail("identifiability_samples: must be >= 20");
   if (max_samples < 20) return fail("max_samples: must be >= 20");
   return true;
@@ -231,8 +236,8 @@ CalibrationSummary CalibrateArm(const Arm& described, const io::BabbleLog& log,
                                 const CalibrationOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw Error("invalid calibration options: " + error);
-  Require(log.size() >= 20, described.name(), "a calibration needs at least 20 samples, the log has " +
-                                                   std::to_string(log.size()));
+  Require(log.size() >= 20, described.name(),
+          "a calibration needs at least 20 samples, the log has " + std::to_string(log.size()));
   CalibrationSummary summary;
   summary.arm = described.name();
   summary.identified = IdentifiableParameters(described, log, options);
@@ -245,7 +250,8 @@ CalibrationSummary CalibrateArm(const Arm& described, const io::BabbleLog& log,
   summary.samples = static_cast<int>(samples.size());
   summary.before = TcpResiduals(described, log, samples);
 
-  const PositionResiduals residuals(described, log, samples, summary.identified, options.use_flange);
+  const PositionResiduals residuals(described, log, samples, summary.identified,
+                                    options.use_flange);
   LmFunctor functor(residuals, &summary.evaluations);
   Eigen::LevenbergMarquardt<LmFunctor> lm(functor);
   lm.setMaxfev(options.max_evaluations);
@@ -310,8 +316,8 @@ std::string CalibratedUrdf(const std::string& urdf_path, const io::ArmDeviation&
   for (int i = 0; i < RobotModel::kNumJoints; ++i) {
     const urdf::JointSharedPtr joint = model->joints_.at(nominal.joint_names()[i]);
     const Eigen::Vector3d axis(joint->axis.x, joint->axis.y, joint->axis.z);
-    Eigen::Isometry3d origin = to_iso(joint->parent_to_joint_origin_transform) *
-                               deviation.joint_origins[i].Transform();
+    Eigen::Isometry3d origin =
+        to_iso(joint->parent_to_joint_origin_transform) * deviation.joint_origins[i].Transform();
     origin.rotate(Eigen::AngleAxisd(deviation.joint_zero_offsets[i], axis.normalized()));
     if (i == 0) origin = deviation.base.Transform() * origin;
     joint->parent_to_joint_origin_transform = to_pose(origin);

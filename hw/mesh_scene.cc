@@ -22,7 +22,8 @@ const char* ToString(SurfaceKind kind) {
 
 std::vector<ArmCapsules> ArmCapsulesAtHome(const Cell& cell) {
   std::vector<ArmCapsules> arms;
-  for (const Arm& arm : cell.true_arms()) arms.push_back({arm.name(), arm.CapsulesInWorld(arm.home())});
+  for (const Arm& arm : cell.true_arms())
+    arms.push_back({arm.name(), arm.CapsulesInWorld(arm.home())});
   return arms;
 }
 

@@ -477,9 +477,9 @@ RobotModel RobotModel::WithDeviation(const io::ArmDeviation& deviation) const {
     // origin * error * Rot(axis, offset): the zero offset turns the joint's frame before the
     // encoder angle does, so the axis (in the joint frame) and its fast path stay as they are.
     spec.origin_translation += spec.origin_rotation * error.translation();
-    spec.origin_rotation = spec.origin_rotation * error.linear() *
-                           Eigen::AngleAxisd(deviation.joint_zero_offsets[i], spec.axis)
-                               .toRotationMatrix();
+    spec.origin_rotation =
+        spec.origin_rotation * error.linear() *
+        Eigen::AngleAxisd(deviation.joint_zero_offsets[i], spec.axis).toRotationMatrix();
     spec.origin_rotates = !spec.origin_rotation.isIdentity(1e-15);
   }
   const Eigen::Isometry3d mount = deviation.tool.Transform();

@@ -103,11 +103,11 @@ class RobotModel {
   // need, computed in one pass without the link frames (base frame).
   struct EndPoints {
     Eigen::Vector3d tcp = Eigen::Vector3d::Zero();
-    Eigen::Vector3d flange = Eigen::Vector3d::Zero();      // the flange point = joint 6's origin
+    Eigen::Vector3d flange = Eigen::Vector3d::Zero();  // the flange point = joint 6's origin
     // The gripper's approach axis: the TCP frame's z (the flange's z unless the tool is
     // mounted tilted).
     Eigen::Vector3d tool_axis = Eigen::Vector3d::UnitZ();
-    Eigen::Vector3d wrist = Eigen::Vector3d::Zero();       // joint 5's origin
+    Eigen::Vector3d wrist = Eigen::Vector3d::Zero();  // joint 5's origin
   };
   EndPoints EndPointsAt(const Joints& q) const;
 

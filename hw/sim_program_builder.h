@@ -34,10 +34,10 @@ class ProgramBuilder {
   // Cell::true_arms(), gripper vertical, j6 kept, seeded where the arm stands): scripted
   // programs for the simulator's tests and benchmarks, which may know what only the judge
   // knows; planners hand joint paths to MoveAlong instead. A joint-space move to the solution
-  // for `tcp` (world, m), and a move along the straight TCP line to `tcp` through solutions every `line_step` (m), for
-  // approaching and leaving parts and holes. Throw Error when a point is not reachable.
-  // With `jaw_yaw` (rad about world z), j6 turns the gripper so that its jaws open along that
-  // direction (mod pi: the jaws are symmetric), e.g. across a stand so that the fingers clear
+  // for `tcp` (world, m), and a move along the straight TCP line to `tcp` through solutions every
+  // `line_step` (m), for approaching and leaving parts and holes. Throw Error when a point is not
+  // reachable. With `jaw_yaw` (rad about world z), j6 turns the gripper so that its jaws open along
+  // that direction (mod pi: the jaws are symmetric), e.g. across a stand so that the fingers clear
   // the parts in the neighbouring holes.
   int MoveToTcp(const std::string& arm, const Eigen::Vector3d& tcp,
                 std::optional<double> jaw_yaw = std::nullopt);

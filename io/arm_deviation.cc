@@ -50,7 +50,9 @@ json Vec(const Eigen::VectorXd& v) {
   return a;
 }
 
-json PoseToJson(const PoseError& p) { return {{"translation", Vec(p.translation)}, {"rpy", Vec(p.rpy)}}; }
+json PoseToJson(const PoseError& p) {
+  return {{"translation", Vec(p.translation)}, {"rpy", Vec(p.rpy)}};
+}
 
 }  // namespace
 
@@ -82,14 +84,13 @@ ArmDeviation ArmDeviationFromJson(const JsonFields& f) {
     d.seed = static_cast<unsigned>(s);
   }
   if (f.Has("joint_zero_offsets")) {
-    d.joint_zero_offsets =
-        Bounded(f, "joint_zero_offsets", 6, kMaxJointZeroOffset, true, "j");
+    d.joint_zero_offsets = Bounded(f, "joint_zero_offsets", 6, kMaxJointZeroOffset, true, "j");
   }
   if (f.Has("joint_origins")) {
     const std::vector<JsonFields> origins = f.Array("joint_origins");
     if (origins.size() != 6) {
-      f.Fail("joint_origins", "expected 6 entries (one per revolute joint), got " +
-                                  std::to_string(origins.size()));
+      f.Fail("joint_origins",
+             "expected 6 entries (one per revolute joint), got " + std::to_string(origins.size()));
     }
     for (int i = 0; i < 6; ++i) {
       d.joint_origins[i] = PoseFromJson(origins[i], kMaxJointOriginShift, kMaxJointOriginTurn);
@@ -143,7 +144,8 @@ json ArmDeviationToJson(const ArmDeviation& d) {
   j["joint_origins"] = json::array();
   for (const PoseError& p : d.joint_origins) j["joint_origins"].push_back(PoseToJson(p));
   j["base"] = PoseToJson(d.base);
-  j["tool"] = {{"translation", Vec(d.tool.translation)}, {"tilt", {d.tool.rpy.x(), d.tool.rpy.y()}}};
+  j["tool"] = {{"translation", Vec(d.tool.translation)},
+               {"tilt", {d.tool.rpy.x(), d.tool.rpy.y()}}};
   if (d.compliance) {
     j["compliance"] = {{"link_mass", Vec(d.compliance->link_mass)},
                        {"tool_mass", d.compliance->tool_mass},

@@ -28,7 +28,7 @@ struct PoseError {
 // joint rigid; industrial arms deflect mostly at the shoulder and elbow (j2, j3).
 struct JointCompliance {
   Eigen::Matrix<double, 6, 1> link_mass = Eigen::Matrix<double, 6, 1>::Zero();  // kg, link_1..6
-  double tool_mass = 0.0;                                                      // kg
+  double tool_mass = 0.0;                                                       // kg
   Eigen::Matrix<double, 6, 1> stiffness = Eigen::Matrix<double, 6, 1>::Zero();  // N m / rad
 
   bool Active() const { return (stiffness.array() > 0.0).any(); }

@@ -135,8 +135,8 @@ CellDescription CellDescriptionFromJson(const json& j, const std::string& source
         range.Fail("lower", joint + ": beyond +-2 pi (units must be radians)");
       }
       if (arm.home[i] < arm.work_lower[i] || arm.home[i] > arm.work_upper[i]) {
-        a.Fail("home", joint + " = " + std::to_string(arm.home[i]) +
-                           " rad lies outside the working range");
+        a.Fail("home",
+               joint + " = " + std::to_string(arm.home[i]) + " rad lies outside the working range");
       }
     }
     if (a.Has("deviations")) arm.deviation = ArmDeviationFromJson(a.Child("deviations"));
@@ -179,7 +179,8 @@ CellDescription CellDescriptionFromJson(const json& j, const std::string& source
     if (!rot.is_array() || rot.size() != 3) c.Fail("rotation", "expected 3 rows of 3 numbers");
     Eigen::Matrix3d r;
     for (int i = 0; i < 3; ++i) {
-      if (!rot[i].is_array() || rot[i].size() != 3) c.Fail("rotation", "expected 3 rows of 3 numbers");
+      if (!rot[i].is_array() || rot[i].size() != 3)
+        c.Fail("rotation", "expected 3 rows of 3 numbers");
       for (int k = 0; k < 3; ++k) {
         if (!rot[i][k].is_number()) c.Fail("rotation", "non-numeric entry");
         r(i, k) = rot[i][k].get<double>();
@@ -207,8 +208,8 @@ CellDescription CellDescriptionFromJson(const json& j, const std::string& source
         }
         for (const auto& h : k.holes) {
           if (part->diameter >= h.diameter) {
-            throw Error(source + ": catalogue: \"" + k.accepts + "\" is too wide for the holes of \"" +
-                        k.name + "\"");
+            throw Error(source + ": catalogue: \"" + k.accepts +
+                        "\" is too wide for the holes of \"" + k.name + "\"");
           }
         }
       }
@@ -244,8 +245,12 @@ json CellDescriptionToJson(const CellDescription& cell) {
     rot.push_back({c.world_from_camera.linear()(i, 0), c.world_from_camera.linear()(i, 1),
                    c.world_from_camera.linear()(i, 2)});
   }
-  j["camera"] = {{"width", c.width}, {"height", c.height}, {"fx", c.fx}, {"fy", c.fy},
-                 {"cx", c.cx}, {"cy", c.cy},
+  j["camera"] = {{"width", c.width},
+                 {"height", c.height},
+                 {"fx", c.fx},
+                 {"fy", c.fy},
+                 {"cx", c.cx},
+                 {"cy", c.cy},
                  {"position", VecToJson<3>(Eigen::Vector3d(c.world_from_camera.translation()))},
                  {"rotation", rot}};
   // Written only when present, so cells without keep-out boxes serialise as before.

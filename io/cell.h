@@ -3,8 +3,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,10 +17,10 @@ inline constexpr const char* kCellFormat = "bodyspace.cell/1";
 
 // One arm of the cell as the cell file describes it. Angles in rad, lengths in m.
 struct ArmDescription {
-  std::string name;                 // "tx90l"
-  std::string urdf;                 // absolute path (resolved relative to the cell file)
+  std::string name;  // "tx90l"
+  std::string urdf;  // absolute path (resolved relative to the cell file)
   Eigen::Vector3d base_position = Eigen::Vector3d::Zero();  // world_from_base translation
-  double base_yaw = 0.0;                                     // world_from_base rotation about z
+  double base_yaw = 0.0;                                    // world_from_base rotation about z
   Eigen::Matrix<double, 6, 1> home = Eigen::Matrix<double, 6, 1>::Zero();
   // The working joint ranges of the arm's one posture; babbling, the learnt models and
   // reachability all live inside them.

@@ -273,12 +273,12 @@ RegressProfile PinnedProfile(const std::string& name) {
                        ""});
     // What the cell knows of the arm as built: a calibration from the babbling log and a small
     // network on its residual, the planner's belief about where the tool is.
-    p.steps.push_back({"calibrate/" + arm,
-                       "calibrate",
-                       {"--log", "{out}/" + arm + "/babble", "--out",
-                        "{out}/models/" + arm + "/calibration"},
-                       "models/" + arm + "/calibration",
-                       ""});
+    p.steps.push_back(
+        {"calibrate/" + arm,
+         "calibrate",
+         {"--log", "{out}/" + arm + "/babble", "--out", "{out}/models/" + arm + "/calibration"},
+         "models/" + arm + "/calibration",
+         ""});
     p.steps.push_back({"train-correction/" + arm,
                        "train-body",
                        {"--log", "{out}/models/" + arm + "/calibration/residual.csv", "--out",

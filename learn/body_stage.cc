@@ -35,7 +35,6 @@ nlohmann::json OptionsToJson(const TrainBodyStageOptions& o) {
           {"threads", t.threads}};
 }
 
-
 }  // namespace
 
 bool TrainBodyStageOptions::IsValid(std::string* error) const {

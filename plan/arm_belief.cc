@@ -16,7 +16,8 @@ namespace {
 
 // The p99 (m) an artifact's manifest records, or `fallback` when it has none.
 double ManifestMm(const io::Manifest& m, const std::string& key, double fallback) {
-  if (m.metrics.contains(key) && m.metrics[key].is_number()) return m.metrics[key].get<double>() * 1e-3;
+  if (m.metrics.contains(key) && m.metrics[key].is_number())
+    return m.metrics[key].get<double>() * 1e-3;
   return fallback;
 }
 
@@ -33,8 +34,10 @@ std::optional<ArmBelief> LoadArmBelief(const std::string& arm, const fs::path& a
       throw Error("is the calibration of " + m.metrics["arm"].get<std::string>());
     }
     const fs::path file = calibration / "deviation.json";
-    b.deviation = io::ArmDeviationFromJson(io::JsonFields(io::ReadJsonFile(file.string()), file.string()));
-    b.error_bound = ManifestMm(m, "residual_after_p99_mm", ManifestMm(m, "residual_after_max_mm", 1e-3));
+    b.deviation =
+        io::ArmDeviationFromJson(io::JsonFields(io::ReadJsonFile(file.string()), file.string()));
+    b.error_bound =
+        ManifestMm(m, "residual_after_p99_mm", ManifestMm(m, "residual_after_max_mm", 1e-3));
     b.source = "calibration";
   } catch (const Error& e) {
     throw Error("arm " + arm + ": calibration " + calibration.string() + ": " + e.what());
@@ -44,7 +47,8 @@ std::optional<ArmBelief> LoadArmBelief(const std::string& arm, const fs::path& a
     try {
       const io::Manifest m = io::ReadAndVerifyArtifact(correction, "body-model");
       b.correction = learn::BodyModel::Load(correction);
-      if (!b.correction->HasFlange() && b.correction->num_outputs() < 3) throw Error("predicts no TCP");
+      if (!b.correction->HasFlange() && b.correction->num_outputs() < 3)
+        throw Error("predicts no TCP");
       b.error_bound = ManifestMm(m, "test_p99_mm", b.error_bound);
       b.source = "calibration+correction";
     } catch (const Error& e) {
@@ -70,9 +74,9 @@ ArmBelief FitDescriptionToBody(const hw::Arm& described, const learn::BodyModel&
     log.q.row(i) = qs[i].transpose();
     const Eigen::VectorXd p = body.Predict(qs[i]);
     log.tcp.row(i) = p.head<3>().transpose();
-    log.flange.row(i) = (body.HasFlange() ? Eigen::Vector3d(p.segment<3>(3))
-                                          : described.FlangeInWorld(qs[i]))
-                            .transpose();
+    log.flange.row(i) =
+        (body.HasFlange() ? Eigen::Vector3d(p.segment<3>(3)) : described.FlangeInWorld(qs[i]))
+            .transpose();
   }
   hw::CalibrationOptions o;
   o.use_flange = body.HasFlange();

@@ -33,7 +33,8 @@ struct ArmBelief {
 
 // MODELS_DIR/<arm>/calibration and .../correction when present (nullopt without a calibration).
 // Throws Error naming the artifact when one is there but broken or of another arm.
-std::optional<ArmBelief> LoadArmBelief(const std::string& arm, const std::filesystem::path& arm_dir);
+std::optional<ArmBelief> LoadArmBelief(const std::string& arm,
+                                       const std::filesystem::path& arm_dir);
 
 // The description's deviations that best reproduce `body` (its TCP and flange predictions at
 // top-down configurations over the tray, the wrist turned around them), by the same

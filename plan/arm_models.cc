@@ -136,9 +136,9 @@ PlanningSpace::PlanningSpace(const hw::Cell& cell, const std::vector<ArmModels>&
     const hw::Arm& arm = believed_->true_arms()[a];
     // A belief fitted to the body model would only echo it: the loop stays open there.
     const bool close = closed_loop && b.measured;
-    sensors_.push_back(close ? std::make_unique<BeliefTcpSensor>(
-                                   arm, b.correction ? &*b.correction : nullptr)
-                             : nullptr);
+    sensors_.push_back(
+        close ? std::make_unique<BeliefTcpSensor>(arm, b.correction ? &*b.correction : nullptr)
+              : nullptr);
     jaw_sensors_.push_back(std::make_unique<KinematicJawSensor>(arm));
   }
 }

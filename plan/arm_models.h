@@ -53,9 +53,9 @@ learn::RewardField LoadLearntReward(const std::string& arm, const std::filesyste
 
 // Loads MODELS_DIR/<arm>/body (a body-model artifact) and MODELS_DIR/<arm>/space (a space-map
 // artifact) for every arm of the cell, in the cell's order, and the arm's belief
-// (LoadArmBelief: MODELS_DIR/<arm>/calibration and .../correction when present); with RewardSource::kLearnt also
-// MODELS_DIR/<arm>/reward (LoadLearntReward), otherwise the default field with `reward`.
-// Throws Error naming the missing or broken artifact and the arm.
+// (LoadArmBelief: MODELS_DIR/<arm>/calibration and .../correction when present); with
+// RewardSource::kLearnt also MODELS_DIR/<arm>/reward (LoadLearntReward), otherwise the default
+// field with `reward`. Throws Error naming the missing or broken artifact and the arm.
 std::vector<ArmModels> LoadArmModels(const hw::Cell& cell, const std::filesystem::path& models_dir,
                                      const learn::RewardOptions& reward = {},
                                      RewardSource source = RewardSource::kDefault);

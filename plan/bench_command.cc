@@ -1,9 +1,7 @@
-#include <filesystem>
 #include <iostream>
 #include <sstream>
 
 #include "datasets/scene_generator.h"
-#include "io/error.h"
 #include "io/stage.h"
 #include "plan/plan_bench.h"
 
@@ -68,15 +66,8 @@ int main(int argc, char** argv) {
           o.figures = !no_figures;
           o.engineered.planner.cell.kinematics =
               plan::EngineeredKinematicsFromString(engineered_kinematics);
-          for (const std::string& c : calibrations) {
-            const std::size_t eq = c.find('=');
-            if (eq == std::string::npos || eq == 0 || eq + 1 == c.size()) {
-              throw Error("--calibration " + c + ": expected ARM=DIR");
-            }
-            std::filesystem::path path = c.substr(eq + 1);
-            if (std::filesystem::is_directory(path)) path /= "calibrated.urdf";
-            o.engineered.planner.cell.calibrated_urdfs[c.substr(0, eq)] = path.string();
-          }
+          o.engineered.planner.cell.calibrated_urdfs =
+              plan::CalibratedUrdfsFromArguments(calibrations);
           o.exact.cell.kinematics = o.engineered.planner.cell.kinematics;
           o.exact.cell.calibrated_urdfs = o.engineered.planner.cell.calibrated_urdfs;
           o.run_exact = !no_exact;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <sstream>
 
@@ -56,6 +57,21 @@ bool EngineeredCellOptions::IsValid(std::string* error) const {
   }
   if (handover_xy && !handover_xy->allFinite()) return fail("handover_xy: must be finite");
   return true;
+}
+
+std::map<std::string, std::string> CalibratedUrdfsFromArguments(
+    const std::vector<std::string>& args) {
+  std::map<std::string, std::string> urdfs;
+  for (const std::string& c : args) {
+    const std::size_t eq = c.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == c.size()) {
+      throw Error("--calibration " + c + ": expected ARM=DIR");
+    }
+    std::filesystem::path path = c.substr(eq + 1);
+    if (std::filesystem::is_directory(path)) path /= "calibrated.urdf";
+    urdfs[c.substr(0, eq)] = path.string();
+  }
+  return urdfs;
 }
 
 const char* ToString(EngineeredKinematics k) {

@@ -43,6 +43,11 @@ enum class EngineeredKinematics { kNominal, kCalibrated, kExact };
 const char* ToString(EngineeredKinematics k);
 EngineeredKinematics EngineeredKinematicsFromString(const std::string& name);  // throws Error
 
+// ARM=DIR arguments (a calibration artifact, or a calibrated URDF file) as arm -> URDF path;
+// throws Error naming a malformed one.
+std::map<std::string, std::string> CalibratedUrdfsFromArguments(
+    const std::vector<std::string>& args);
+
 struct EngineeredCellOptions {
   KdlIkOptions ik;
   EngineeredKinematics kinematics = EngineeredKinematics::kNominal;

@@ -199,9 +199,7 @@ PlanResult EngineeredPlanner::Solve(const AssemblyProblem& problem) {
   const int n = cell.num_arms();
   const auto& parts = cell.parts();
   auto excluded = [&](int a, int p) { return problem.Excluded(cell.ArmName(a), parts[p].id); };
-  auto station = [&](int a) {
-    return cell.arms()[a].TcpInWorld(cell.arms()[a].home());
-  };
+  auto station = [&](int a) { return cell.arms()[a].TcpInWorld(cell.arms()[a].home()); };
   auto station_distance = [&](int a, int p) {
     return (parts[p].grasp.head<2>() - station(a).head<2>()).norm();
   };

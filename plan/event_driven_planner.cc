@@ -609,7 +609,8 @@ class Session {
   // brings the end's TCP back to `tcp` (where it was measured before the turn): a vertical
   // descent keeps its wrist orientation, so the swing is the same along it. Gauss-Newton on the
   // body model's Jacobian, closed by the tool sensor where there is one.
-  void TurnJ6KeepingTcp(int a, std::vector<hw::Joints>* path, double j6, const Eigen::Vector3d& tcp) {
+  void TurnJ6KeepingTcp(int a, std::vector<hw::Joints>* path, double j6,
+                        const Eigen::Vector3d& tcp) {
     if (path->empty()) return;
     SetJ6(path, j6);
     hw::Joints end = path->back();
@@ -623,7 +624,8 @@ class Session {
       if (miss.norm() < 2e-5) break;
       bodies_[a].Evaluate(end, &outputs, &jacobian);
       const Eigen::Matrix<double, 3, 5> j = jacobian.topLeftCorner<3, 5>();
-      const Eigen::Matrix<double, 5, 1> step = j.transpose() * (j * j.transpose()).ldlt().solve(miss);
+      const Eigen::Matrix<double, 5, 1> step =
+          j.transpose() * (j * j.transpose()).ldlt().solve(miss);
       end.head<5>() += step;
     }
     const hw::Joints shift = end - before;

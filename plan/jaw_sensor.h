@@ -19,7 +19,6 @@ class JawSensor {
   virtual double JawYaw(const hw::Joints& q) const = 0;
 };
 
-
 // j6 at `q` for the jaws to open along `yaw` (mod pi: the jaws are symmetric), the smallest turn
 // within the arm's working range; `jaw_yaw(q)` reads the jaw direction at a configuration (a
 // JawSensor, or the planner's own kinematics). Which way j6 turns the jaws is measured, not

@@ -12,8 +12,8 @@
 #include <sstream>
 #include <vector>
 
-#include "hw/reachability.h"
 #include "hw/kinematic_calibration.h"
+#include "hw/reachability.h"
 #include "io/atomic_file.h"
 #include "io/error.h"
 

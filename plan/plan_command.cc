@@ -1,7 +1,5 @@
-#include <filesystem>
 #include <iostream>
 
-#include "io/error.h"
 #include "io/stage.h"
 #include "plan/plan_stage.h"
 
@@ -71,15 +69,8 @@ int main(int argc, char** argv) {
           o.engineered.planner.cell.mutex_whole_cycle = serial;
           o.engineered.planner.cell.kinematics =
               plan::EngineeredKinematicsFromString(engineered_kinematics);
-          for (const std::string& c : calibrations) {
-            const std::size_t eq = c.find('=');
-            if (eq == std::string::npos || eq == 0 || eq + 1 == c.size()) {
-              throw Error("--calibration " + c + ": expected ARM=DIR");
-            }
-            std::filesystem::path path = c.substr(eq + 1);
-            if (std::filesystem::is_directory(path)) path /= "calibrated.urdf";
-            o.engineered.planner.cell.calibrated_urdfs[c.substr(0, eq)] = path.string();
-          }
+          o.engineered.planner.cell.calibrated_urdfs =
+              plan::CalibratedUrdfsFromArguments(calibrations);
           const plan::VerifiedPlan v = plan::RunPlanStage(o);
           std::cout << (verbose ? v.plan.FullReport() : v.BriefReport() + "\n");
           for (const auto& u : v.plan.unplaced) {

@@ -155,7 +155,8 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
     so.record_traces = true;
     const hw::SimulationSummary traced = hw::Simulate(believed, scene, v.plan.program, so);
     hw::SimGantt(traced).SavePng(writer.PathFor("figures/gantt.png").string());
-    hw::SimTopView(believed, scene, traced).SavePng(writer.PathFor("figures/top_view.png").string());
+    hw::SimTopView(believed, scene, traced)
+        .SavePng(writer.PathFor("figures/top_view.png").string());
   }
   writer.AddInput("cell", cell_path);
   writer.AddInput("scene", options.scene_path);

@@ -1,7 +1,6 @@
 #include "plan/verified_planning.h"
 
 #include <algorithm>
-
 #include <chrono>
 #include <sstream>
 
@@ -107,7 +106,8 @@ hw::SimOptions BeliefSimOptions(const hw::SimOptions& sim, double belief_error) 
   // A tolerance the belief's error eats entirely is kept at a sliver, so the simulator names
   // the part it cannot be sure of instead of passing it.
   constexpr double kSliver = 1e-5;  // m
-  o.world.grasp_position_tolerance = std::max(kSliver, sim.world.grasp_position_tolerance - belief_error);
+  o.world.grasp_position_tolerance =
+      std::max(kSliver, sim.world.grasp_position_tolerance - belief_error);
   o.world.insertion_tolerance = std::max(kSliver, sim.world.insertion_tolerance - belief_error);
   o.arm_object_margin += belief_error;
   o.arm_arm_margin += 2.0 * belief_error;  // both arms may be off

@@ -12,14 +12,13 @@
 // Errors: TCP position (RMSE, p95, p99, max) and the approach-axis direction (from TCP and
 // flange for the learnt bodies). Sweeps over the sample count and the tracker noise, compliance
 // on and off. Writes JSON (--out) and a figure (--figure).
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "datasets/babbler.h"
 #include "hw/arm_perturbation.h"
@@ -61,10 +60,12 @@ nlohmann::json Report(const BodyErrors& e) {
           {"tcp_p95_mm", bench::Percentile(e.tcp, 0.95) * 1e3},
           {"tcp_p99_mm", bench::Percentile(e.tcp, 0.99) * 1e3},
           {"tcp_max_mm", bench::Percentile(e.tcp, 1.0) * 1e3},
-          {"axis_rms_deg", [&] {
+          {"axis_rms_deg",
+           [&] {
              double s = 0.0;
              for (double a : e.axis) s += a * a;
-             return e.axis.empty() ? NAN : std::sqrt(s / static_cast<double>(e.axis.size())) * 180 / M_PI;
+             return e.axis.empty() ? NAN
+                                   : std::sqrt(s / static_cast<double>(e.axis.size())) * 180 / M_PI;
            }()},
           {"axis_max_deg", bench::Percentile(e.axis, 1.0) * 180 / M_PI}};
 }
@@ -123,10 +124,12 @@ nlohmann::json RunCase(const io::CellDescription& reference, const Case& c, cons
   // learns it in a fraction of the paper-sized one's epoch time.
   ro.hidden = {16, 16};
   learn::BodyModel correction;
-  learn::TrainBodyModel(ro, q, residual, {"tcp_x", "tcp_y", "tcp_z", "flange_x", "flange_y", "flange_z"},
-                        c.arm, &correction);
+  learn::TrainBodyModel(ro, q, residual,
+                        {"tcp_x", "tcp_y", "tcp_z", "flange_x", "flange_y", "flange_z"}, c.arm,
+                        &correction);
 
-  const std::vector<Joints> eval = hw::TrayWorkspaceConfigurations(nominal, s.eval_samples, 90000 + c.seed);
+  const std::vector<Joints> eval =
+      hw::TrayWorkspaceConfigurations(nominal, s.eval_samples, 90000 + c.seed);
   BodyErrors e_nominal, e_calibrated, e_learnt, e_hybrid;
   for (const Joints& x : eval) {
     const hw::RobotModel::EndPoints t = truth.EndPointsInWorld(x);
@@ -138,7 +141,8 @@ nlohmann::json RunCase(const io::CellDescription& reference, const Case& c, cons
     e_calibrated.axis.push_back(Angle(k.tool_axis, t.tool_axis));
     const Eigen::VectorXd l = learnt.Predict(x);
     e_learnt.tcp.push_back((l.head<3>() - t.tcp).norm());
-    if (l.size() >= 6) e_learnt.axis.push_back(Angle((l.head<3>() - l.segment<3>(3)).normalized(), t.tool_axis));
+    if (l.size() >= 6)
+      e_learnt.axis.push_back(Angle((l.head<3>() - l.segment<3>(3)).normalized(), t.tool_axis));
     const Eigen::VectorXd r = correction.Predict(x);
     const Eigen::Vector3d h_tcp = k.tcp + r.head<3>(), h_flange = k.flange + r.segment<3>(3);
     e_hybrid.tcp.push_back((h_tcp - t.tcp).norm());
@@ -197,16 +201,21 @@ void Figure(const nlohmann::json& main_cases, const std::string& path) {
 
 int main(int argc, char** argv) {
   using namespace bodyspace;
-  CLI::App app("bodyspace-bench-body-accuracy: nominal, calibrated, learnt and hybrid bodies on true arms");
+  CLI::App app(
+      "bodyspace-bench-body-accuracy: nominal, calibrated, learnt and hybrid bodies on true arms");
   int arms_per_type = 10, sweep_arms = 3;
   bool no_sweeps = false, no_rigid = false;
   Settings settings;
   std::string out = "body_accuracy.json", figure = "body_accuracy.png";
   std::vector<std::string> types = {"rx130b", "tx90l"};
-  app.add_option("--arms-per-type", arms_per_type, "seeded true arms per arm type")->capture_default_str();
-  app.add_option("--types", types, "arm types (names in the reference cell)")->capture_default_str();
-  app.add_option("--budget", settings.budget_s, "s of training per learnt model")->capture_default_str();
-  app.add_option("--residual-budget", settings.residual_budget_s, "s of training per residual model")
+  app.add_option("--arms-per-type", arms_per_type, "seeded true arms per arm type")
+      ->capture_default_str();
+  app.add_option("--types", types, "arm types (names in the reference cell)")
+      ->capture_default_str();
+  app.add_option("--budget", settings.budget_s, "s of training per learnt model")
+      ->capture_default_str();
+  app.add_option("--residual-budget", settings.residual_budget_s,
+                 "s of training per residual model")
       ->capture_default_str();
   app.add_option("--eval-samples", settings.eval_samples, "held-out workspace configurations")
       ->capture_default_str();
@@ -231,7 +240,8 @@ int main(int argc, char** argv) {
       for (int s = 1; s <= arms_per_type; ++s) {
         for (bool compliance : {true, false}) {
           if (!compliance && no_rigid) continue;
-          j["main"].push_back(RunCase(reference, {arm, static_cast<unsigned>(s), 10000, 5e-5, compliance}, settings));
+          j["main"].push_back(RunCase(
+              reference, {arm, static_cast<unsigned>(s), 10000, 5e-5, compliance}, settings));
         }
       }
     }
@@ -240,10 +250,12 @@ int main(int argc, char** argv) {
       for (const std::string& arm : types) {
         for (int s = 1; s <= sweep_arms; ++s) {
           for (int n : {1000, 3000, 30000}) {
-            j["sweeps"].push_back(RunCase(reference, {arm, static_cast<unsigned>(s), n, 5e-5, true}, settings));
+            j["sweeps"].push_back(
+                RunCase(reference, {arm, static_cast<unsigned>(s), n, 5e-5, true}, settings));
           }
           for (double noise : {2e-5, 1e-4, 5e-4}) {
-            j["sweeps"].push_back(RunCase(reference, {arm, static_cast<unsigned>(s), 10000, noise, true}, settings));
+            j["sweeps"].push_back(
+                RunCase(reference, {arm, static_cast<unsigned>(s), 10000, noise, true}, settings));
           }
         }
       }

@@ -1,8 +1,9 @@
 #include "datasets/babbler.h"
 
 #include <gmock/gmock.h>
-#include <cmath>
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "hw/reachability.h"
 

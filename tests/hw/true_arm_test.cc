@@ -220,7 +220,8 @@ TEST(Deviations, BadEntriesAreRefusedWithOneLine) {
 
 TEST(Deviations, RoundTripThroughTheCellFile) {
   const io::CellDescription& d = Reference().description();
-  const io::CellDescription back = io::CellDescriptionFromJson(io::CellDescriptionToJson(d), d.source);
+  const io::CellDescription back =
+      io::CellDescriptionFromJson(io::CellDescriptionToJson(d), d.source);
   for (std::size_t a = 0; a < d.arms.size(); ++a) {
     ASSERT_TRUE(back.arms[a].deviation.has_value());
     EXPECT_EQ(DeviationToParameters(*back.arms[a].deviation),

@@ -17,16 +17,16 @@
 
 #include "datasets/babbler.h"
 #include "hw/cell.h"
+#include "hw/kinematic_calibration.h"
+#include "io/atomic_file.h"
 #include "io/body_model_format.h"
+#include "io/json_fields.h"
 #include "io/manifest.h"
 #include "io/reward_field_format.h"
 #include "io/sha256.h"
 #include "io/space_map_format.h"
 #include "learn/body_training.h"
 #include "learn/space_training.h"
-#include "hw/kinematic_calibration.h"
-#include "io/atomic_file.h"
-#include "io/json_fields.h"
 #include "plan/arm_models.h"
 
 namespace bodyspace::plan::testing {
@@ -125,7 +125,8 @@ inline ArmModels TrainArmModels(const hw::Arm& arm, const hw::Cell& cell,
   ct.hidden = {16, 16};
   ct.lm.max_epochs = 60;
   learn::BodyModel correction;
-  const auto cs = learn::RunTrainBody(ct, hw::ResidualLog(calibrated, log), arm.name(), &correction);
+  const auto cs =
+      learn::RunTrainBody(ct, hw::ResidualLog(calibrated, log), arm.name(), &correction);
   if (!cs.ok()) throw std::runtime_error("correction failed: " + cs.BriefReport());
   ArmBelief belief;
   belief.source = "calibration+correction";
