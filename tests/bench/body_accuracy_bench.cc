@@ -232,7 +232,7 @@ int main(int argc, char** argv) {
     j["bench"] = "body-accuracy";
     j["planner_uses"] =
         "learnt body model for PMP's internal simulation; its loop closed on the calibrated "
-        "description plus the learnt correction (the hybrid), verified on the calibrated one"; the hybrid is offered beside it";
+        "description plus the learnt correction (the hybrid), verified on the calibrated one";
     j["settings"] = {{"budget_s", settings.budget_s},
                      {"residual_budget_s", settings.residual_budget_s},
                      {"eval_samples", settings.eval_samples}};
