@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <sstream>
 
 #include "hw/reachability.h"
 #include "io/error.h"
@@ -130,23 +131,32 @@ std::vector<Joints> TrayWorkspaceConfigurations(const Arm& arm, int count, unsig
   return out;
 }
 
-TcpErrorStats CompareTcp(const Arm& described, const Arm& built, const std::vector<Joints>& qs) {
+TcpErrorStats TcpErrorStatsOf(const std::vector<double>& distances) {
   TcpErrorStats s;
+  s.samples = static_cast<int>(distances.size());
+  if (distances.empty()) return s;
+  double sum = 0.0;
+  for (double d : distances) sum += d * d;
+  s.rms = std::sqrt(sum / static_cast<double>(distances.size()));
+  s.p95 = io::Quantile(distances, 0.95);
+  s.p99 = io::Quantile(distances, 0.99);
+  s.max = *std::max_element(distances.begin(), distances.end());
+  return s;
+}
+
+std::string Millimetres(double metres) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(3);
+  s << metres * 1e3;
+  return s.str();
+}
+
+TcpErrorStats CompareTcp(const Arm& described, const Arm& built, const std::vector<Joints>& qs) {
   std::vector<double> e;
   e.reserve(qs.size());
-  double sum = 0.0;
-  for (const Joints& q : qs) {
-    const double d = (built.TcpInWorld(q) - described.TcpInWorld(q)).norm();
-    e.push_back(d);
-    sum += d * d;
-  }
-  s.samples = static_cast<int>(qs.size());
-  if (qs.empty()) return s;
-  s.rms = std::sqrt(sum / static_cast<double>(qs.size()));
-  s.p95 = io::Quantile(e, 0.95);
-  s.p99 = io::Quantile(e, 0.99);
-  s.max = *std::max_element(e.begin(), e.end());
-  return s;
+  for (const Joints& q : qs) e.push_back((built.TcpInWorld(q) - described.TcpInWorld(q)).norm());
+  return TcpErrorStatsOf(e);
 }
 
 Arm ApplyDeviation(const Arm& described, const io::ArmDeviation& deviation) {

@@ -41,6 +41,10 @@ struct TcpErrorStats {
   int samples = 0;
 };
 TcpErrorStats CompareTcp(const Arm& described, const Arm& built, const std::vector<Joints>& qs);
+// RMS, p95, p99 (io::Quantile) and max of per-sample TCP distances (m).
+TcpErrorStats TcpErrorStatsOf(const std::vector<double>& distances);
+// "1.234": metres as millimetres with three decimals, for the reports.
+std::string Millimetres(double metres);
 
 // The arm `described` with `deviation` applied (model and base), as Cell does for true_arms().
 Arm ApplyDeviation(const Arm& described, const io::ArmDeviation& deviation);

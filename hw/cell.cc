@@ -3,6 +3,7 @@
 #include <sstream>
 #include <utility>
 
+#include "hw/arm_perturbation.h"
 #include "io/error.h"
 
 namespace bodyspace::hw {
@@ -90,12 +91,8 @@ Cell Cell::FromDescription(io::CellDescription description) {
     arm.world_from_base = d.WorldFromBase();
     arm.tray = cell.description_.tray;
     CheckArm(arm, source);
-    Arm built = arm;
+    Arm built = d.deviation ? ApplyDeviation(arm, *d.deviation) : arm;
     built.as_built = true;
-    if (d.deviation) {
-      built.model = arm.model.WithDeviation(*d.deviation);
-      built.world_from_base = arm.world_from_base * d.deviation->base.Transform();
-    }
     cell.arms_.push_back(std::move(arm));
     cell.true_arms_.push_back(std::move(built));
   }

@@ -12,14 +12,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string Mm(double m) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(3);
-  s << m * 1e3;
-  return s.str();
-}
-
 // URDF paths relative to the written cell file when they share a tree, so the cell can move
 // with its descriptions (the reference cell does).
 void RelativeUrdfs(io::CellDescription* d, const fs::path& out) {
@@ -98,7 +90,8 @@ std::string CellStageSummary::BriefReport() const {
   for (std::size_t i = 0; i < arms.size(); ++i) {
     const CellArmReport& a = arms[i];
     s << (i ? "; " : "") << a.arm << " (" << a.profile << ") TCP error over the tray RMS "
-      << Mm(a.tcp.rms) << " mm, p95 " << Mm(a.tcp.p95) << " mm, max " << Mm(a.tcp.max) << " mm";
+      << Millimetres(a.tcp.rms) << " mm, p95 " << Millimetres(a.tcp.p95) << " mm, max "
+      << Millimetres(a.tcp.max) << " mm";
   }
   return s.str();
 }
@@ -109,10 +102,11 @@ std::string CellStageSummary::FullReport() const {
   for (const CellArmReport& a : arms) {
     s << "  " << a.arm << " (" << a.profile << "), " << a.tcp.samples
       << " top-down configurations over the tray, 10-150 mm high:\n"
-      << "    as built vs described: RMS " << Mm(a.tcp.rms) << " mm, p95 " << Mm(a.tcp.p95)
-      << " mm, p99 " << Mm(a.tcp.p99) << " mm, max " << Mm(a.tcp.max) << " mm\n"
-      << "    without joint compliance: RMS " << Mm(a.rigid.rms) << " mm, max " << Mm(a.rigid.max)
-      << " mm\n";
+      << "    as built vs described: RMS " << Millimetres(a.tcp.rms) << " mm, p95 "
+      << Millimetres(a.tcp.p95) << " mm, p99 " << Millimetres(a.tcp.p99) << " mm, max "
+      << Millimetres(a.tcp.max) << " mm\n"
+      << "    without joint compliance: RMS " << Millimetres(a.rigid.rms) << " mm, max "
+      << Millimetres(a.rigid.max) << " mm\n";
   }
   if (!written.empty()) s << "wrote " << written << "\n";
   return s.str();

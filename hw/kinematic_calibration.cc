@@ -15,14 +15,6 @@
 namespace bodyspace::hw {
 namespace {
 
-std::string Mm(double m) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(3);
-  s << m * 1e3;
-  return s.str();
-}
-
 // The samples the fit uses, evenly spread over the log.
 std::vector<int> Subsample(int n, int count) {
   std::vector<int> idx;
@@ -113,22 +105,10 @@ TcpErrorStats TcpResiduals(const Arm& arm, const io::BabbleLog& log,
                            const std::vector<int>& samples) {
   std::vector<double> e;
   e.reserve(samples.size());
-  double sum = 0.0;
   for (int i : samples) {
-    const double d = (arm.TcpInWorld(log.q.row(i).transpose()) - log.tcp.row(i).transpose()).norm();
-    e.push_back(d);
-    sum += d * d;
+    e.push_back((arm.TcpInWorld(log.q.row(i).transpose()) - log.tcp.row(i).transpose()).norm());
   }
-  TcpErrorStats s;
-  s.samples = static_cast<int>(samples.size());
-  if (e.empty()) return s;
-  std::sort(e.begin(), e.end());
-  auto q = [&](double p) { return e[static_cast<std::size_t>(std::floor(p * (e.size() - 1)))]; };
-  s.rms = std::sqrt(sum / static_cast<double>(e.size()));
-  s.p95 = q(0.95);
-  s.p99 = q(0.99);
-  s.max = e.back();
-  return s;
+  return TcpErrorStatsOf(e);
 }
 
 const char* TerminationName(Eigen::LevenbergMarquardtSpace::Status status) {
@@ -268,9 +248,9 @@ CalibrationSummary CalibrateArm(const Arm& described, const io::BabbleLog& log,
 std::string CalibrationSummary::BriefReport() const {
   std::ostringstream s;
   s << "calibrate " << arm << ": " << identified.size() << " of " << kCalibrationParameters
-    << " parameters identified on " << samples << " samples; TCP residual RMS " << Mm(before.rms)
-    << " -> " << Mm(after.rms) << " mm, max " << Mm(before.max) << " -> " << Mm(after.max)
-    << " mm (" << termination << ")";
+    << " parameters identified on " << samples << " samples; TCP residual RMS "
+    << Millimetres(before.rms) << " -> " << Millimetres(after.rms) << " mm, max "
+    << Millimetres(before.max) << " -> " << Millimetres(after.max) << " mm (" << termination << ")";
   return s.str();
 }
 

@@ -18,6 +18,7 @@
 #include "plan/kdl_kinematics.h"
 #include "plan/pmp.h"
 #include "tests/bench/bench_stats.h"
+#include "tests/plan/measured_tcp_sensor.h"
 
 using namespace bodyspace;
 
@@ -51,7 +52,7 @@ int main(int argc, char** argv) {
     for (const hw::Arm& arm : cell.arms()) {
       const learn::BodyModel model = learn::BodyModel::Load(models + "/" + arm.name() + "/body");
       plan::PmpReacher reacher(model, arm.description.work_lower, arm.description.work_upper);
-      plan::SimulatedTcpSensor sensor(arm);
+      plan::testing::MeasuredTcpSensor sensor(arm);
       const plan::KdlArm kdl(arm);
       std::mt19937_64 rng(seed);
       const auto& tray = cell.tray();

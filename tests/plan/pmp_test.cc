@@ -8,6 +8,7 @@
 #include "datasets/babbler.h"
 #include "hw/reachability.h"
 #include "learn/body_training.h"
+#include "tests/plan/measured_tcp_sensor.h"
 
 namespace bodyspace::plan {
 namespace {
@@ -61,7 +62,7 @@ std::vector<Eigen::Vector3d> ReachableTargets(int n) {
 
 TEST(Pmp, ClosedLoopReachesFixedTargetsWithinAMillimetre) {
   const hw::Arm& arm = F().cell.arm("tx90l");
-  SimulatedTcpSensor sensor(arm);
+  testing::MeasuredTcpSensor sensor(arm);
   PmpReacher reacher = MakeReacher();
   for (const auto& target : ReachableTargets(25)) {
     ReachProblem p;
@@ -98,7 +99,7 @@ TEST(Pmp, OpenLoopIsOnlyAsGoodAsTheModel) {
 
 TEST(Pmp, UnreachableTargetEndsAtTheNearestPointAndSaysHowFar) {
   const hw::Arm& arm = F().cell.arm("tx90l");
-  SimulatedTcpSensor sensor(arm);
+  testing::MeasuredTcpSensor sensor(arm);
   PmpReacher reacher = MakeReacher();
   ReachProblem p;
   p.start = arm.description.home;
