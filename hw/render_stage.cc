@@ -16,6 +16,7 @@ bool RenderStageOptions::IsValid(std::string* error) const {
   if (scene_path.empty()) return fail("scene: a scene file is required");
   if (out_dir.empty()) return fail("out: an output directory is required");
   std::string e;
+  if (frames < 1 || frames > 30) return fail("frames: must be in 1..30 (a Kinect's second)");
   if (!render.IsValid(&e)) return fail("render." + e);
   if (!meshes.IsValid(&e)) return fail("meshes." + e);
   return true;
@@ -44,6 +45,14 @@ RenderSummary RunRenderStage(const RenderStageOptions& options) {
   const RenderSummary summary =
       RenderScene(options.render, options.meshes, cell, scene, arms, &frame);
   if (!summary.IsSuccess()) throw Error(summary.BriefReport());
+  for (int k = 2; k <= options.frames; ++k) {
+    RenderOptions more = options.render;
+    more.seed = options.render.seed + static_cast<std::uint64_t>(k - 1);
+    io::Frame next;
+    const RenderSummary s = RenderScene(more, options.meshes, cell, scene, arms, &next);
+    if (!s.IsSuccess()) throw Error(s.BriefReport());
+    frame.more_depths.push_back(next.depth);
+  }
   io::WriteFrameFiles(writer.PathFor(io::kFrameCameraFile).parent_path(), frame);
   writer.AddInput("cell", cell_path);
   writer.AddInput("scene", options.scene_path);
@@ -54,6 +63,7 @@ RenderSummary RunRenderStage(const RenderStageOptions& options) {
                         {"scene", options.scene_path},
                         {"noise", ToString(options.render.noise)},
                         {"seed", options.render.seed},
+                        {"frames", options.frames},
                         {"with_arms", options.with_arms},
                         {"segments", options.meshes.segments},
                         {"kinect",

@@ -14,6 +14,9 @@ struct RenderStageOptions {
   std::string out_dir;     // frame directory to create
   bool overwrite = false;  // replace an existing frame
   bool with_arms = false;  // draw the arms at their home configurations (needs their URDFs)
+  // Depth frames of the same view, each with its own noise (seeds render.seed, render.seed +
+  // 1, ...): the first is depth.png (and the colour image and cloud), the others depth_<k>.png.
+  int frames = 1;
   RenderOptions render;
   SceneMeshOptions meshes;
 

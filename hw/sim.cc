@@ -151,6 +151,14 @@ bool SimOptions::IsValid(std::string* error) const {
     if (error != nullptr) *error = "max_joint_step must be in (0, 1 deg]";
     return false;
   }
+  for (const auto& [id, margin] : object_margins) {
+    if (!(margin >= 0.0 && margin <= 0.5)) {
+      if (error != nullptr) {
+        *error = "object_margins[" + id + "] = " + std::to_string(margin) + ": must be in [0, 0.5] m";
+      }
+      return false;
+    }
+  }
   return check(arm_arm_margin, 0.0, 0.5, "arm_arm_margin", "m") &&
          check(arm_object_margin, 0.0, 0.5, "arm_object_margin", "m") &&
          check(arm_table_margin, 0.0, 0.5, "arm_table_margin", "m") &&
@@ -167,6 +175,7 @@ nlohmann::json SimOptions::ToJson() const {
           {"arm_object_margin", arm_object_margin},
           {"arm_table_margin", arm_table_margin},
           {"part_object_margin", part_object_margin},
+          {"object_margins", object_margins},
           {"speed_limit_fraction", speed_limit_fraction},
           {"check_acceleration", check_acceleration},
           {"max_joint_step", max_joint_step},
@@ -781,8 +790,11 @@ SimulationSummary Simulate(const Cell& cell, const io::Scene& scene, const io::P
         world.BoundingSphere(o, &centre, &radius);
         double worst = kInfinity;
         const PlacedCapsule* worst_capsule = nullptr;
+        const auto own = options.object_margins.find(obj.id);
+        const double extra = own != options.object_margins.end() ? own->second : 0.0;
         for (const PlacedCapsule& c : placed[a]) {
-          const double margin = c.part ? options.part_object_margin : options.arm_object_margin;
+          const double margin =
+              extra + (c.part ? options.part_object_margin : options.arm_object_margin);
           const double bound = (c.centre - centre).norm() - c.bound - radius;
           if (bound >= margin && bound >= object_min.distance) continue;
           ++queries;
@@ -797,7 +809,8 @@ SimulationSummary Simulate(const Cell& cell, const io::Scene& scene, const io::P
         }
         if (worst_capsule != nullptr) {
           const bool part = worst_capsule->part;
-          const double margin = part ? options.part_object_margin : options.arm_object_margin;
+          const double margin =
+              extra + (part ? options.part_object_margin : options.arm_object_margin);
           const double d = worst + margin;
           SimViolation v;
           v.kind = part ? ViolationKind::kPartObject : ViolationKind::kArmObject;

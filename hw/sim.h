@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,10 @@ struct SimOptions {
   // m between a held part and static objects; a part in contact with the tray or a hole's
   // floor is judged with world.contact_tolerance instead.
   double part_object_margin = 0.001;
+  // m added to both object margins for single static objects (by id): a detected object's own
+  // pose bound, so that a program judged on the detected scene still clears the object where
+  // it really is.
+  std::map<std::string, double> object_margins;
   // Fraction of the rated joint speeds and accelerations a program may use, (0, 1]: 1 checks the
   // arms' physical limits; a cell that runs at a fixed override can demand it here.
   double speed_limit_fraction = 1.0;

@@ -1,5 +1,7 @@
 #include "io/frame_format.h"
 
+#include <algorithm>
+
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_cloud.h>
@@ -249,6 +251,10 @@ Points3 ReadOrganisedPcd(const std::string& path, int width, int height) {
   return out;
 }
 
+std::string FrameDepthFile(int k) {
+  return k <= 1 ? std::string(kFrameDepthFile) : "depth_" + std::to_string(k) + ".png";
+}
+
 void ValidateFrame(const Frame& frame, const std::string& source) {
   // The camera goes through the reader's checks by a JSON round trip, so both paths agree.
   CameraFromJson(CameraToJson(frame.camera), source + " (camera)");
@@ -256,6 +262,12 @@ void ValidateFrame(const Frame& frame, const std::string& source) {
   Require(frame.depth.type() == CV_32FC1, source, "depth must be CV_32FC1 metres");
   Require(frame.depth.cols == w && frame.depth.rows == h, source,
           "depth image size differs from the camera's");
+  for (std::size_t k = 0; k < frame.more_depths.size(); ++k) {
+    const cv::Mat& d = frame.more_depths[k];
+    Require(d.type() == CV_32FC1 && d.cols == w && d.rows == h, source,
+            FrameDepthFile(static_cast<int>(k) + 2) +
+                ": must be CV_32FC1 metres of the camera's size");
+  }
   Require(frame.color.type() == CV_8UC3, source, "colour image must be CV_8UC3");
   Require(frame.color.cols == w && frame.color.rows == h, source,
           "colour image size differs from the camera's");
@@ -272,6 +284,11 @@ void WriteFrameFiles(const fs::path& dir, const Frame& frame) {
   const auto depth = EncodeDepthPng(frame.depth, (dir / kFrameDepthFile).string());
   WriteFileAtomic(dir / kFrameDepthFile,
                   std::string_view(reinterpret_cast<const char*>(depth.data()), depth.size()));
+  for (std::size_t k = 0; k < frame.more_depths.size(); ++k) {
+    const fs::path path = dir / FrameDepthFile(static_cast<int>(k) + 2);
+    const auto more = EncodeDepthPng(frame.more_depths[k], path.string());
+    WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(more.data()), more.size()));
+  }
   const auto color = EncodeColorPng(frame.color, (dir / kFrameColorFile).string());
   WriteFileAtomic(dir / kFrameColorFile,
                   std::string_view(reinterpret_cast<const char*>(color.data()), color.size()));
@@ -304,6 +321,28 @@ Frame ReadFrame(const fs::path& dir, const ReadFrameOptions& options) {
   const int w = frame.camera.width, h = frame.camera.height;
   const fs::path depth_path = dir / kFrameDepthFile;
   frame.depth = DecodeDepthPng(ReadBytes(depth_path), depth_path.string(), w, h);
+  // Further depth frames: depth_2.png .. depth_N.png, numbered without gaps.
+  int last = 1;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("depth_", 0) != 0 || name.size() <= 10 ||
+        name.substr(name.size() - 4) != ".png")
+      continue;
+    const std::string digits = name.substr(6, name.size() - 10);
+    Require(!digits.empty() && digits.size() < 4 &&
+                std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }),
+            e.path().string(), "a further depth frame must be named depth_<k>.png, k = 2..999");
+    const int k = std::stoi(digits);
+    Require(k >= 2 && FrameDepthFile(k) == name, e.path().string(),
+            "a further depth frame must be named depth_<k>.png, k = 2..999");
+    last = std::max(last, k);
+  }
+  for (int k = 2; k <= last; ++k) {
+    const fs::path path = dir / FrameDepthFile(k);
+    Require(fs::exists(path, ec), path.string(),
+            "missing: depth frames are numbered without gaps up to " + FrameDepthFile(last));
+    frame.more_depths.push_back(DecodeDepthPng(ReadBytes(path), path.string(), w, h));
+  }
   const fs::path color_path = dir / kFrameColorFile;
   frame.color = DecodeColorPng(ReadBytes(color_path), color_path.string(), w, h);
   if (options.read_cloud) {

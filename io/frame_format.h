@@ -20,6 +20,8 @@ namespace bodyspace::io {
 //   camera.json  bodyspace.camera/1: intrinsics and world_from_camera (OpenCV convention:
 //                x right, y down, z forward)
 //   cloud.pcd    organised (width x height) x, y, z in the world frame, NaN where no data
+//   depth_2.png .. depth_N.png  optional: further depth frames of the same view, taken with
+//                independent sensor noise (a Kinect gives 30 a second), numbered without gaps
 //   manifest.json
 inline constexpr const char* kCameraFormat = "bodyspace.camera/1";
 inline constexpr const char* kFrameKind = "frame";
@@ -38,7 +40,14 @@ struct Frame {
   // Organised world-frame points, row v * width + u for pixel (u, v); NaN where no data.
   // Empty when the frame was read without its cloud.
   Points3 cloud;
+  // Depth frames 2..N of the same view (same camera, independent noise), like `depth`.
+  std::vector<cv::Mat> more_depths;
+
+  int frames() const { return 1 + static_cast<int>(more_depths.size()); }
 };
+
+// The file of depth frame k (1-based): depth.png for k = 1, depth_<k>.png beyond.
+std::string FrameDepthFile(int k);
 
 // Depth in metres rounded to the PNG's unit (1/5000 m), the exact values a frame stores.
 double RoundToDepthUnit(double depth_m);

@@ -100,6 +100,21 @@ bool Overlap(const Footprint& a, const Footprint& b) {
   return true;
 }
 
+// Covariances in m^2 of objects on a tray: anything beyond (1 m)^2 is a unit error.
+PoseUncertainty UncertaintyFromJson(const JsonFields& u) {
+  PoseUncertainty p;
+  const Eigen::VectorXd c = u.Vector("covariance_xy_m2", 3);  // xx, xy, yy
+  p.covariance_xy << c[0], c[1], c[1], c[2];
+  if (!(c[0] > 0.0 && c[2] > 0.0 && c[0] * c[2] - c[1] * c[1] > 0.0)) {
+    u.Fail("covariance_xy_m2", "must be symmetric positive definite ([xx, xy, yy])");
+  }
+  if (c.cwiseAbs().maxCoeff() > 1.0) u.Fail("covariance_xy_m2", "beyond 1 m^2 (units must be m^2)");
+  p.yaw_variance = u.NumberIn("yaw_variance_rad2", 0.0, 10.0);
+  p.bound_xy = u.NumberIn("bound_xy_m", 0.0, 1.0);
+  p.bound_yaw = u.NumberIn("bound_yaw_rad", 0.0, M_PI);
+  return p;
+}
+
 }  // namespace
 
 bool FootprintsOverlap(const SceneObject& a, const ObjectKind& ka, const SceneObject& b,
@@ -150,6 +165,7 @@ Scene SceneFromJson(const json& j, const Catalogue& catalogue, const std::string
       }
     }
     if (o.Has("confidence")) obj.confidence = o.NumberIn("confidence", 0.0, 1.0);
+    if (o.Has("uncertainty")) obj.uncertainty = UncertaintyFromJson(o.Child("uncertainty"));
     scene.objects.push_back(obj);
   }
   for (std::size_t a = 0; a < scene.objects.size(); ++a) {
@@ -176,6 +192,16 @@ json SceneToJson(const Scene& scene) {
                {"yaw", o.yaw}};
     if (!o.filled.empty()) jo["filled"] = o.filled;
     if (o.confidence) jo["confidence"] = *o.confidence;
+    if (o.uncertainty) {
+      const PoseUncertainty& u = *o.uncertainty;
+      jo["uncertainty"] = {
+          {"covariance_xy_m2",
+           {u.covariance_xy(0, 0), 0.5 * (u.covariance_xy(0, 1) + u.covariance_xy(1, 0)),
+            u.covariance_xy(1, 1)}},
+          {"yaw_variance_rad2", u.yaw_variance},
+          {"bound_xy_m", u.bound_xy},
+          {"bound_yaw_rad", u.bound_yaw}};
+    }
     j["objects"].push_back(jo);
   }
   return j;

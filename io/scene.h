@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <istream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -14,6 +15,21 @@ namespace bodyspace::io {
 
 inline constexpr const char* kSceneFormat = "bodyspace.scene/1";
 
+// How well perception knows an object's pose (detected scenes only, optional). The covariance is
+// of the base centre's (x, y) in the world frame; the bounds are calibrated so that the true
+// pose lies within them for 99 % of objects (over rendered scenes, notebooks_docs/perception.md):
+// the true (x, y) within bound_xy of `position`, the true yaw within bound_yaw of `yaw` (boxes).
+struct PoseUncertainty {
+  Eigen::Matrix2d covariance_xy = Eigen::Matrix2d::Zero();  // m^2, symmetric positive definite
+  double yaw_variance = 0.0;                                // rad^2; 0 for cylinders
+  double bound_xy = 0.0;                                    // m, a radius in the tray plane
+  double bound_yaw = 0.0;                                   // rad; 0 for cylinders
+  // The bound (m) on a point `offset` metres from the object's centre (a hole of a stand, a
+  // corner of its footprint): the centre's bound and what the yaw bound turns the point by, in
+  // quadrature (taken as independent; their plain sum would state up to 1.4 times the bound). Calibrated like the others (perception.md: holes).
+  double BoundAt(double offset) const { return std::hypot(bound_xy, offset * bound_yaw); }
+};
+
 // An object on the tray. `position` is the centre of its base in the world frame (m); yaw is
 // about world z (rad).
 struct SceneObject {
@@ -23,6 +39,7 @@ struct SceneObject {
   double yaw = 0.0;
   std::vector<std::string> filled;   // stands: holes already holding a fuse ("stand1/h2")
   std::optional<double> confidence;  // detected scenes only, in [0, 1]
+  std::optional<PoseUncertainty> uncertainty;  // detected scenes only
 };
 
 struct Scene {
@@ -52,7 +69,8 @@ bool FootprintsOverlap(const SceneObject& a, const ObjectKind& ka, const SceneOb
 
 // Validated JSON conversion. `source` names the file in errors. Checks the format tag, frame,
 // ids (unique, non-empty), kinds (in the catalogue), finite numbers, hole names, confidences,
-// and that no two objects overlap.
+// uncertainties (finite, non-negative bounds, a symmetric positive definite covariance; the
+// field is optional, files without it load as before), and that no two objects overlap.
 Scene SceneFromJson(const nlohmann::json& j, const Catalogue& catalogue, const std::string& source);
 nlohmann::json SceneToJson(const Scene& scene);
 

@@ -6,6 +6,8 @@
 #include <map>
 #include <sstream>
 
+#include <Eigen/Eigenvalues>
+
 #include "hw/camera_model.h"
 #include "io/error.h"
 
@@ -21,6 +23,36 @@ const char* ToString(PerceptionStatus status) {
   return "unknown";
 }
 
+bool UncertaintyOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& field, double value, const std::string& rule) {
+    if (error != nullptr) *error = field + " = " + std::to_string(value) + ": " + rule;
+    return false;
+  };
+  for (auto [name, v] : {std::pair{"cylinder_scale_low", cylinder_scale_low},
+                         {"cylinder_scale_high", cylinder_scale_high},
+                         {"box_scale_low", box_scale_low},
+                         {"box_scale_high", box_scale_high},
+                         {"yaw_scale_low", yaw_scale_low},
+                         {"yaw_scale_high", yaw_scale_high}}) {
+    if (!(v > 0.0 && v < 100.0)) return fail(name, v, "must be in (0, 100)");
+  }
+  if (!(low_noise_sigma > 0.0 && high_noise_sigma > low_noise_sigma && high_noise_sigma < 0.1))
+    return fail("high_noise_sigma", high_noise_sigma, "must exceed low_noise_sigma > 0 (m)");
+  if (!(min_sigma_xy >= 0.0 && min_sigma_xy < 0.01))
+    return fail("min_sigma_xy", min_sigma_xy, "must be in [0, 0.01) m");
+  if (!(min_sigma_yaw >= 0.0 && min_sigma_yaw < 0.1))
+    return fail("min_sigma_yaw", min_sigma_yaw, "must be in [0, 0.1) rad");
+  if (!(partial_top_bias >= 0.0 && partial_top_bias < 10.0))
+    return fail("partial_top_bias", partial_top_bias, "must be in [0, 10)");
+  if (!(full_top_share > 0.0 && full_top_share <= 1.0))
+    return fail("full_top_share", full_top_share, "must be in (0, 1]");
+  if (!(unknown_bound_xy > 0.0 && unknown_bound_xy <= 1.0))
+    return fail("unknown_bound_xy", unknown_bound_xy, "must be in (0, 1] m");
+  if (!(unknown_bound_yaw > 0.0 && unknown_bound_yaw <= M_PI))
+    return fail("unknown_bound_yaw", unknown_bound_yaw, "must be in (0, pi] rad");
+  return true;
+}
+
 bool PerceptionOptions::IsValid(std::string* error) const {
   std::string e;
   auto nested = [&](bool ok, const char* name) {
@@ -29,7 +61,8 @@ bool PerceptionOptions::IsValid(std::string* error) const {
   };
   if (!nested(tray.IsValid(&e), "tray") || !nested(clusters.IsValid(&e), "clusters") ||
       !nested(split.IsValid(&e), "split") || !nested(classifier.IsValid(&e), "classifier") ||
-      !nested(pose.IsValid(&e), "pose") || !nested(holes.IsValid(&e), "holes")) {
+      !nested(pose.IsValid(&e), "pose") || !nested(holes.IsValid(&e), "holes") ||
+      !nested(uncertainty.IsValid(&e), "uncertainty")) {
     return false;
   }
   if (!(resplit_inlier_share >= 0.0 && resplit_inlier_share <= 1.0)) {
@@ -66,6 +99,7 @@ std::string PerceptionSummary::BriefReport() const {
     << filled_holes << "/" << holes << " holes filled) from " << clusters << " clusters";
   if (split_clusters > 0) s << " (" << split_clusters << " split)";
   if (unexplained > 0) s << ", " << unexplained << " unexplained";
+  if (frames > 1) s << ", " << frames << " frames fused";
   s << ", " << std::fixed << 1e3 * total_time << " ms";
   return s.str();
 }
@@ -90,8 +124,47 @@ std::string PerceptionSummary::FullReport() const {
   return s.str();
 }
 
+cv::Mat FuseDepthFrames(const std::vector<cv::Mat>& depths, double window) {
+  if (depths.empty()) throw Error("fuse depth frames: no frame given");
+  for (const cv::Mat& d : depths) {
+    if (d.type() != CV_32FC1 || d.size() != depths[0].size())
+      throw Error("fuse depth frames: frames must be CV_32FC1 of one size");
+  }
+  if (depths.size() == 1) return depths[0].clone();
+  const std::size_t n = depths.size();
+  cv::Mat out(depths[0].size(), CV_32FC1, cv::Scalar(0.0f));
+  std::vector<float> v;
+  v.reserve(n);
+  const float w = static_cast<float>(window);
+  for (int r = 0; r < out.rows; ++r) {
+    float* o = out.ptr<float>(r);
+    for (int c = 0; c < out.cols; ++c) {
+      v.clear();
+      for (const cv::Mat& d : depths) {
+        const float z = d.ptr<float>(r)[c];
+        if (z > 0.0f && std::isfinite(z)) v.push_back(z);
+      }
+      if (2 * v.size() < n) continue;
+      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+      const float median = v[v.size() / 2];
+      double sum = 0.0;
+      int count = 0;
+      for (const float z : v) {
+        if (std::abs(z - median) <= w) sum += z, ++count;
+      }
+      o[c] = static_cast<float>(sum / count);
+    }
+  }
+  return out;
+}
+
 io::Points3 FramePoints(const io::Frame& frame) {
-  return hw::CameraModel(frame.camera).DepthToValidWorldPoints(frame.depth);
+  if (frame.more_depths.empty()) {
+    return hw::CameraModel(frame.camera).DepthToValidWorldPoints(frame.depth);
+  }
+  std::vector<cv::Mat> all{frame.depth};
+  all.insert(all.end(), frame.more_depths.begin(), frame.more_depths.end());
+  return hw::CameraModel(frame.camera).DepthToValidWorldPoints(FuseDepthFrames(all));
 }
 
 Perceiver::Perceiver(const io::CellDescription& cell, const PerceptionOptions& options)
@@ -149,6 +222,86 @@ io::SceneObject TrayObject(const Candidate& c) {
   o.position = Eigen::Vector3d(c.fit.pose.xy.x(), c.fit.pose.xy.y(), 0.0);
   o.yaw = c.fit.pose.yaw;
   return o;
+}
+
+// The share of a cylinder's top disc seen: its top points over what a whole disc gives from the
+// camera (a disc of area A, seen at distance d and incidence theta, covers A cos(theta) f^2 / d^2
+// pixels).
+double TopShare(const io::ObjectKind& kind, const PoseRefinementOptions& pose,
+                const Eigen::Vector2d& centre, const io::Points3& pts,
+                const std::vector<int>& indices, const Eigen::Vector3d& camera, double focal) {
+  const double r = 0.5 * kind.diameter;
+  const Eigen::Vector3d top(centre.x(), centre.y(), kind.height);
+  const Eigen::Vector3d ray = camera - top;
+  const double d = ray.norm();
+  const double cos_incidence = ray.z() / std::max(d, 1e-9);
+  if (!(cos_incidence > 0.05)) return 0.0;
+  const double expected = M_PI * r * r * cos_incidence * focal * focal / (d * d);
+  int seen = 0;
+  for (const int i : indices) {
+    if (pts(i, 2) < kind.height - pose.top_band) continue;
+    if (std::hypot(pts(i, 0) - centre.x(), pts(i, 1) - centre.y()) <= r) ++seen;
+  }
+  return std::clamp(seen / std::max(expected, 1.0), 0.0, 1.0);
+}
+
+// The detection's io::PoseUncertainty in the world frame (the tray's yaw turns the covariance;
+// its tilt is a fraction of a degree) and the uncalibrated bounds for the bench.
+void StateUncertainty(const UncertaintyOptions& o, const PoseRefinementOptions& pose,
+                      const io::ObjectKind& kind, const PoseFit& fit,
+                      const io::Points3& pts, const std::vector<int>& indices,
+                      const Eigen::Vector3d& camera_in_tray, double focal, double tray_yaw,
+                      double noise_sigma, Detection* d) {
+  constexpr double kXy99 = 3.0349;   // sqrt of chi^2 with 2 degrees of freedom at 0.99
+  constexpr double kYaw99 = 2.5758;  // two-sided normal quantile at 0.99
+  const bool cylinder = kind.shape == io::ShapeKind::kCylinder;
+  io::PoseUncertainty u;
+  if (cylinder) {
+    d->top_share =
+        TopShare(kind, pose, fit.pose.xy, pts, indices, camera_in_tray, focal);
+  }
+  if (!fit.uncertainty.valid) {
+    u.covariance_xy = std::pow(o.unknown_bound_xy / kXy99, 2) * Eigen::Matrix2d::Identity();
+    u.bound_xy = o.unknown_bound_xy;
+    if (!cylinder) {
+      u.yaw_variance = std::pow(o.unknown_bound_yaw / kYaw99, 2);
+      u.bound_yaw = o.unknown_bound_yaw;
+    }
+    d->raw_bound_xy = u.bound_xy;
+    d->raw_bound_yaw = u.bound_yaw;
+    d->object.uncertainty = u;
+    return;
+  }
+  const double c = std::cos(tray_yaw), s = std::sin(tray_yaw);
+  Eigen::Matrix2d rot;
+  rot << c, -s, s, c;
+  u.covariance_xy = rot * fit.uncertainty.covariance_xy * rot.transpose() +
+                    o.min_sigma_xy * o.min_sigma_xy * Eigen::Matrix2d::Identity();
+  u.covariance_xy = 0.5 * (u.covariance_xy + u.covariance_xy.transpose()).eval();
+  const double worst = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(u.covariance_xy,
+                                                                     Eigen::EigenvaluesOnly)
+                           .eigenvalues()
+                           .maxCoeff();
+  double bias = 0.0;
+  if (cylinder && d->top_share < o.full_top_share) {
+    bias = o.partial_top_bias * 0.5 * kind.diameter * (o.full_top_share - d->top_share) /
+           o.full_top_share;
+  }
+  d->raw_bound_xy = kXy99 * std::sqrt(worst) + bias;
+  const double at = std::clamp((noise_sigma - o.low_noise_sigma) /
+                                  (o.high_noise_sigma - o.low_noise_sigma),
+                              0.0, 1.0);
+  auto scale = [at](double low, double high) { return low + at * (high - low); };
+  u.bound_xy = (cylinder ? scale(o.cylinder_scale_low, o.cylinder_scale_high)
+                         : scale(o.box_scale_low, o.box_scale_high)) *
+                   kXy99 * std::sqrt(worst) +
+               bias;
+  if (!cylinder) {
+    u.yaw_variance = fit.uncertainty.yaw_variance + o.min_sigma_yaw * o.min_sigma_yaw;
+    d->raw_bound_yaw = kYaw99 * std::sqrt(u.yaw_variance);
+    u.bound_yaw = scale(o.yaw_scale_low, o.yaw_scale_high) * d->raw_bound_yaw;
+  }
+  d->object.uncertainty = u;
 }
 
 }  // namespace
@@ -353,6 +506,8 @@ PerceptionSummary Perceiver::Run(const io::Points3& world_points, io::Scene* sce
   const Eigen::Isometry3d& world_from_tray = tray.plane.world_from_tray;
   const Eigen::Vector3d tray_x = world_from_tray.linear().col(0);
   const double tray_yaw = std::atan2(tray_x.y(), tray_x.x());
+  const Eigen::Vector3d camera_in_tray =
+      world_from_tray.inverse() * cell_.camera.world_from_camera.translation();
   std::map<std::string, int> counters;
   scene->frame = "world";
   scene->objects.clear();
@@ -385,6 +540,8 @@ PerceptionSummary Perceiver::Run(const io::Points3& world_points, io::Scene* sce
     } else {
       ++summary.parts;
     }
+    StateUncertainty(options_.uncertainty, options_.pose, kind, c->fit, pts, c->indices, camera_in_tray,
+                     cell_.camera.fx, tray_yaw, tray.plane.sigma, &d);
     d.points = static_cast<int>(c->indices.size());
     d.shape = c->shape;
     d.classification = c->classification;

@@ -39,15 +39,15 @@ PerceptionSummary RunPerceiveStage(const PerceiveStageOptions& options) {
     io::ReadFrameOptions read;
     read.read_cloud = false;  // the depth image and camera model are the measurement
     frame = io::ReadFrame(options.frame_dir, read);
-    points = FramePoints(frame);
+    points = FramePoints(frame);  // all its depth frames, fused
     Require(points.rows() > 0, options.frame_dir, "the depth image holds no valid pixel");
   } else {
     points = io::ReadPcd(options.cloud_path, /*drop_non_finite=*/true);
   }
   io::Scene scene;
   std::vector<Detection> detections;
-  const PerceptionSummary summary =
-      RunPerception(options.perception, cell, points, &scene, &detections);
+  PerceptionSummary summary = RunPerception(options.perception, cell, points, &scene, &detections);
+  summary.frames = frame.frames();
   if (!summary.IsSuccess()) throw Error(summary.BriefReport());
   io::WriteScene(options.out_path, scene);
   if (!options.debug_png.empty()) {

@@ -1,7 +1,9 @@
 #include "perception/pose_refinement.h"
 
+#include <Eigen/LU>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <pcl/common/transforms.h>
 #include <pcl/registration/icp.h>
 #include <pcl/registration/transformation_estimation_2D.h>
 #include <pcl/search/kdtree.h>
@@ -38,6 +40,7 @@ bool PoseRefinementOptions::IsValid(std::string* error) const {
   if (!(rotation_epsilon > 0.0 && rotation_epsilon < 1.0)) {
     return fail("rotation_epsilon", rotation_epsilon, "must be in (0, 1) (a cosine)");
   }
+  if (plane_iterations < 0) return fail("plane_iterations", plane_iterations, "must be >= 0");
   if (max_source_points < 10) return fail("max_source_points", max_source_points, "must be >= 10");
   if (!(interior_band > 0.0)) return fail("interior_band", interior_band, "must be positive");
   if (interior_stride < 1) return fail("interior_stride", interior_stride, "must be >= 1");
@@ -184,7 +187,9 @@ class BucketNearestSearch : public pcl::search::KdTree<pcl::PointXYZ> {
 Eigen::Vector2d RefineCylinderCentre(const PoseRefinementOptions& options, double radius,
                                      double height, const io::Points3& points,
                                      const std::vector<int>& indices,
-                                     const Eigen::Vector2d& initial) {
+                                     const Eigen::Vector2d& initial,
+                                     PoseFitUncertainty* uncertainty) {
+  if (uncertainty != nullptr) *uncertainty = PoseFitUncertainty{};
   Eigen::Vector2d c = initial;
   // Weights are inverse variances: a top point's position on a uniform disc varies by r^2 / 4
   // an axis, a wall point's radial residual by the sensor's noise.
@@ -217,13 +222,87 @@ Eigen::Vector2d RefineCylinderCentre(const PoseRefinementOptions& options, doubl
     c += step;
     if (step.squaredNorm() < 1e-12) break;
   }
+  if (uncertainty != nullptr) {
+    // The normal equations at the solution with the same inlier rules; chi^2 per degree of
+    // freedom (a top point has two, its offset from the centre; a wall point one) scales the
+    // assumed variances up when the points scatter more than assumed, never down: a top seen
+    // in part scatters less, and is no better known for it.
+    Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
+    double chi2 = 0.0;
+    int top = 0, wall = 0;
+    for (const int i : indices) {
+      const Eigen::Vector2d d(points(i, 0) - c.x(), points(i, 1) - c.y());
+      const double rho = d.norm();
+      if (points(i, 2) >= height - options.top_band) {
+        if (rho > radius + options.centre_fit_trim) continue;
+        normal += top_weight * Eigen::Matrix2d::Identity();
+        chi2 += top_weight * d.squaredNorm();
+        ++top;
+      } else if (points(i, 2) > options.wall_min_height) {
+        const double residual = rho - radius;
+        if (std::abs(residual) > options.centre_fit_trim || rho < 1e-6) continue;
+        const Eigen::Vector2d u = d / rho;
+        normal += wall_weight * u * u.transpose();
+        chi2 += wall_weight * residual * residual;
+        ++wall;
+      }
+    }
+    const int dof = 2 * top + wall - 2;
+    if (top >= 3 && dof > 0 && std::abs(normal.determinant()) > 1e-12 * normal.squaredNorm()) {
+      uncertainty->valid = true;
+      uncertainty->top_points = top;
+      uncertainty->wall_points = wall;
+      uncertainty->constraining_points = top + wall;
+      uncertainty->residual_scale = std::sqrt(std::max(1.0, chi2 / dof));
+      uncertainty->covariance_xy = uncertainty->residual_scale * uncertainty->residual_scale *
+                                   normal.inverse();
+    }
+  }
   return c;
 }
+
+namespace {
+
+// The outward normal of a kind's model surface at one of its points (model frame): of the
+// nearest face among top, sides, hole walls and floors (a cylinder: top or wall). Only its line
+// matters to the covariance, not its sign.
+Eigen::Vector3f ModelNormal(const io::ObjectKind& kind, const Eigen::Vector3d& p) {
+  const double h = kind.height;
+  double best = std::abs(p.z() - h);
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+  auto consider = [&](double d, const Eigen::Vector3d& normal) {
+    if (d < best) best = d, n = normal;
+  };
+  if (kind.shape == io::ShapeKind::kCylinder) {
+    const Eigen::Vector2d radial(p.x(), p.y());
+    if (radial.norm() > 1e-9) {
+      consider(std::abs(radial.norm() - 0.5 * kind.diameter),
+               Eigen::Vector3d(radial.x(), radial.y(), 0.0).normalized());
+    }
+    return n.cast<float>();
+  }
+  consider(std::abs(std::abs(p.x()) - 0.5 * kind.length), Eigen::Vector3d::UnitX());
+  consider(std::abs(std::abs(p.y()) - 0.5 * kind.width), Eigen::Vector3d::UnitY());
+  for (const io::HoleSpec& hole : kind.holes) {
+    const Eigen::Vector2d radial(p.x() - hole.local_x, p.y());
+    const double r = 0.5 * hole.diameter;
+    if (radial.norm() > r + 1e-3) continue;
+    if (radial.norm() > 1e-9 && p.z() < h - 1e-4) {
+      consider(std::abs(radial.norm() - r),
+               Eigen::Vector3d(radial.x(), radial.y(), 0.0).normalized());
+    }
+    consider(std::abs(p.z() - (h - hole.depth)), Eigen::Vector3d::UnitZ());
+  }
+  return n.cast<float>();
+}
+
+}  // namespace
 
 struct PoseRefiner::Impl {
   struct Model {
     Cloud::Ptr cloud;
     pcl::search::KdTree<pcl::PointXYZ>::Ptr tree;
+    std::vector<Eigen::Vector3f> normals;  // per model point
   };
   std::map<std::string, Model> models;
 };
@@ -243,6 +322,10 @@ PoseRefiner::PoseRefiner(const io::Catalogue& catalogue, const PoseRefinementOpt
     }
     m.tree.reset(
         new BucketNearestSearch(m.cloud, 0.002f, static_cast<float>(options_.max_correspondence)));
+    m.normals.reserve(static_cast<std::size_t>(surface.rows()));
+    for (Eigen::Index i = 0; i < surface.rows(); ++i) {
+      m.normals.push_back(ModelNormal(kind, surface.row(i).transpose()));
+    }
     impl_->models.emplace(kind.name, m);
   }
 }
@@ -319,6 +402,43 @@ PoseFit PoseRefiner::Refine(const io::ObjectKind& kind, const io::Points3& point
   fit.iterations += icp.iterations();
   fit.converged = icp.hasConverged();
   t = icp.getFinalTransformation();
+  // Point-to-point ICP slides along a dense surface by a fraction of the remaining error per
+  // iteration and stops when a step is small, not when the error is: on stands that left yaw
+  // errors several frames of averaging did not shrink. A few Gauss-Newton steps of the
+  // point-to-plane error over the final correspondences converge to the least-squares pose.
+  if (!cylinder) {
+    const double limit2 = options_.final_correspondence * options_.final_correspondence;
+    std::vector<int> k_index(1);
+    std::vector<float> k_d2(1);
+    for (int it = 0; it < options_.plane_iterations; ++it) {
+      Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
+      int used = 0;
+      for (const auto& p : *source) {
+        const Eigen::Vector3f a = t.topLeftCorner<3, 3>() * p.getVector3fMap() + t.block<3, 1>(0, 3);
+        pcl::PointXYZ ap(a.x(), a.y(), a.z());
+        if (model.tree->nearestKSearch(ap, 1, k_index, k_d2) < 1 || k_d2[0] > limit2) continue;
+        const Eigen::Vector3d n = model.normals[static_cast<std::size_t>(k_index[0])].cast<double>();
+        const Eigen::Vector3d q =
+            (*model.cloud)[static_cast<std::size_t>(k_index[0])].getVector3fMap().cast<double>();
+        const Eigen::Vector3d ad = a.cast<double>();
+        const Eigen::Vector3d row(n.x(), n.y(), n.y() * ad.x() - n.x() * ad.y());
+        normal += row * row.transpose();
+        gradient += row * n.dot(ad - q);
+        ++used;
+      }
+      const Eigen::FullPivLU<Eigen::Matrix3d> lu(normal);
+      if (used < 10 || lu.rank() < 3) break;
+      const Eigen::Vector3d step = -lu.solve(gradient);
+      Eigen::Matrix4f update = Eigen::Matrix4f::Identity();
+      const float cs = static_cast<float>(std::cos(step.z())), sn = static_cast<float>(std::sin(step.z()));
+      update(0, 0) = cs, update(0, 1) = -sn, update(1, 0) = sn, update(1, 1) = cs;
+      update(0, 3) = static_cast<float>(step.x()), update(1, 3) = static_cast<float>(step.y());
+      t = update * t;
+      if (step.head<2>().norm() < 1e-6 && std::abs(step.z()) < 1e-5) break;
+    }
+    pcl::transformPointCloud(*source, aligned, t);
+  }
 
   // t maps the observation (in the guess's frame) onto the model: the object sits at t^-1.
   const Eigen::Matrix4d object = t.cast<double>().inverse();
@@ -329,7 +449,7 @@ PoseFit PoseRefiner::Refine(const io::ObjectKind& kind, const io::Points3& point
   fit.pose.yaw = cylinder ? 0.0 : initial.yaw + local_yaw;
   if (cylinder && options_.cylinder_centre_fit) {
     fit.pose.xy = RefineCylinderCentre(options_, 0.5 * kind.diameter, kind.height, points, indices,
-                                       fit.pose.xy);
+                                       fit.pose.xy, &fit.uncertainty);
     // The quality below is of the final pose: the observation moved onto the model by it (a
     // cylinder has no yaw).
     const Eigen::Vector2d shift(
@@ -342,17 +462,56 @@ PoseFit PoseRefiner::Refine(const io::ObjectKind& kind, const io::Points3& point
     }
   }
 
-  // Fit quality against the model.
+  // Fit quality against the model, and (without the centre fit's own) the point-to-plane
+  // normal equations at the solution: residual n . (p - q) of each inlier p against its nearest
+  // model point q, Jacobian in (x, y, yaw) of the model frame (n_x, n_y, n . (-p_y, p_x, 0)).
   std::vector<int> nn(1);
   std::vector<float> d2(1);
   double sum = 0.0;
   int inliers = 0;
   const double limit2 = options_.final_correspondence * options_.final_correspondence;
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+  double plane_sum = 0.0;
+  int constraining = 0, walls = 0;
   for (const auto& p : aligned) {
     if (model.tree->nearestKSearch(p, 1, nn, d2) < 1) continue;
     if (d2[0] <= limit2) {
       sum += d2[0];
       ++inliers;
+      const Eigen::Vector3d n = model.normals[static_cast<std::size_t>(nn[0])].cast<double>();
+      const Eigen::Vector3d q =
+          (*model.cloud)[static_cast<std::size_t>(nn[0])].getVector3fMap().cast<double>();
+      const Eigen::Vector3d a = p.getVector3fMap().cast<double>();
+      const Eigen::Vector3d row(n.x(), n.y(), cylinder ? 0.0 : n.y() * a.x() - n.x() * a.y());
+      const double r = n.dot(a - q);
+      plane_sum += r * r;
+      if (row.head<2>().squaredNorm() > 0.25) {
+        ++constraining;
+        ++walls;
+      }
+      normal += row * row.transpose();
+    }
+  }
+  if (!(cylinder && options_.cylinder_centre_fit)) {
+    // The model points are model_spacing apart: a residual varies by at least that much / sqrt(12)
+    // from where the nearest one happens to lie.
+    const int dof = inliers - (cylinder ? 2 : 3);
+    const double floor2 = options_.model_spacing * options_.model_spacing / 12.0;
+    const double sigma2 = dof > 0 ? std::max(plane_sum / dof, floor2) : 0.0;
+    if (cylinder) normal(2, 2) = 1.0;  // no yaw
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu(normal);
+    if (dof > 0 && constraining >= 3 && lu.rank() == 3) {
+      const Eigen::Matrix3d cov = sigma2 * lu.inverse();
+      // The model frame's perturbation turned into the tray frame by the pose's yaw.
+      const double cy = std::cos(fit.pose.yaw), sy = std::sin(fit.pose.yaw);
+      Eigen::Matrix2d rot;
+      rot << cy, -sy, sy, cy;
+      fit.uncertainty.valid = true;
+      fit.uncertainty.covariance_xy = rot * cov.topLeftCorner<2, 2>() * rot.transpose();
+      fit.uncertainty.yaw_variance = cylinder ? 0.0 : cov(2, 2);
+      fit.uncertainty.constraining_points = constraining;
+      fit.uncertainty.wall_points = walls;
+      fit.uncertainty.residual_rms = std::sqrt(sigma2);
     }
   }
   fit.inlier_share = static_cast<double>(inliers) / static_cast<double>(aligned.size());

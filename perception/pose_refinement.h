@@ -19,13 +19,15 @@ struct PlanarPose {
 
 struct PoseRefinementOptions {
   double model_spacing = 0.001;         // m between model surface points
-  int max_iterations = 40;              // per ICP pass
+  int max_iterations = 60;              // per ICP pass
   double max_correspondence = 0.006;    // m, first pass (the initial box is within a few mm)
   double final_correspondence = 0.003;  // m, second pass, about 1.5 sigma of the sensor noise
   // A pass ends when an iteration moves the pose by less than this squared translation (m^2,
   // 1e-10: 10 um) and turns it by less than acos(rotation_epsilon) (1 - 1e-8: 0.008 deg).
-  double transformation_epsilon = 1e-10;
-  double rotation_epsilon = 1.0 - 1e-8;
+  double transformation_epsilon = 1e-12;
+  // Gauss-Newton steps of the point-to-plane error after ICP (boxes; 0: ICP's pose as it is).
+  int plane_iterations = 0;
+  double rotation_epsilon = 1.0 - 1e-10;
   int max_source_points = 1500;  // observed points used (a regular subsample beyond)
   // m; points of a box's top farther than this from its edges and holes carry only its height
   // and are thinned to one in interior_stride.
@@ -47,6 +49,22 @@ struct PoseRefinementOptions {
   bool IsValid(std::string* error) const;
 };
 
+// What the fit itself says about how well it fixed the pose, before calibration: the inverse of
+// the normal equations at the solution, scaled by the residuals' variance (never below what the
+// weights assume). Boxes: point-to-plane over the final correspondences (a top point constrains
+// only the height, a wall point across its wall). Cylinders: the centre fit's (top disc samples
+// and wall residuals).
+struct PoseFitUncertainty {
+  bool valid = false;  // false: too few constraining points, nothing can be said
+  Eigen::Matrix2d covariance_xy = Eigen::Matrix2d::Zero();  // m^2, tray frame
+  double yaw_variance = 0.0;                                // rad^2, boxes
+  int constraining_points = 0;  // points whose residual moves with (x, y, yaw)
+  int top_points = 0;           // cylinders: of the top disc
+  int wall_points = 0;          // walls (boxes: side and hole walls)
+  double residual_scale = 1.0;  // cylinders: sqrt(chi^2 / dof), at least 1
+  double residual_rms = 0.0;    // m, boxes: of the point-to-plane residuals
+};
+
 struct PoseFit {
   PlanarPose pose;
   bool converged = false;
@@ -55,6 +73,7 @@ struct PoseFit {
   int source_points = 0;
   double rmse = 0.0;          // m, of the inliers' distances to the model after the fit
   double inlier_share = 0.0;  // of the source points within final_correspondence of the model
+  PoseFitUncertainty uncertainty;
 };
 
 // The centre (x, y) of an upright cylinder of radius `radius` and height `height` (the tray
@@ -65,10 +84,12 @@ struct PoseFit {
 // each wall point by its radial residual (sigma wall_sigma), jointly weighted least squares by
 // Gauss-Newton; points beyond the disc or off the wall by centre_fit_trim are left out at each
 // step (a neighbour's or the tray's stray points). Returns `initial` when too few points remain.
+// `uncertainty` (optional) receives the fit's covariance at the solution.
 Eigen::Vector2d RefineCylinderCentre(const PoseRefinementOptions& options, double radius,
                                      double height, const io::Points3& points_in_tray,
                                      const std::vector<int>& indices,
-                                     const Eigen::Vector2d& initial);
+                                     const Eigen::Vector2d& initial,
+                                     PoseFitUncertainty* uncertainty = nullptr);
 
 // Refines a planar pose with PCL's IterativeClosestPoint, whose transformation estimate is
 // restricted to (x, y, yaw) by pcl::registration::TransformationEstimation2D: the resting-on-

@@ -19,6 +19,10 @@ struct AssemblyProblem {
   std::set<std::string> excluded_placements;  // "<arm>:<part>><hole>"
   // Why each excluded sub-task or placement was excluded (same keys), for the report.
   std::vector<std::pair<std::string, std::string>> exclusion_reasons;
+  // Parts no arm may grasp and holes no part may go into: their detected pose is too uncertain
+  // for the fingers' capture range or the insertion's play (ScreenUncertainty).
+  std::set<std::string> refused_parts;
+  std::set<std::string> refused_holes;
 
   static std::string Key(const std::string& arm, const std::string& part) {
     return arm + ":" + part;
@@ -28,11 +32,12 @@ struct AssemblyProblem {
     return Key(arm, part) + ">" + hole;
   }
   bool Excluded(const std::string& arm, const std::string& part) const {
-    return excluded.count(Key(arm, part)) != 0;
+    return excluded.count(Key(arm, part)) != 0 || refused_parts.count(part) != 0;
   }
   bool ExcludedPlacement(const std::string& arm, const std::string& part,
                          const std::string& hole) const {
-    return excluded_placements.count(PlacementKey(arm, part, hole)) != 0;
+    return excluded_placements.count(PlacementKey(arm, part, hole)) != 0 ||
+           refused_holes.count(hole) != 0;
   }
 };
 

@@ -51,6 +51,9 @@ int main(int argc, char** argv) {
                          "m added to the simulator's object margins when verifying on a "
                          "detected scene")
             ->capture_default_str();
+        plan->add_option("--frames", o.frames,
+                         "detected scenes: depth frames rendered per layout and fused")
+            ->capture_default_str();
         plan->add_flag("--no-figures", no_figures, "do not write the box plots");
         return [&]() {
           o.figures = !no_figures;

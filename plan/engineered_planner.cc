@@ -246,6 +246,10 @@ PlanResult EngineeredPlanner::Solve(const AssemblyProblem& problem) {
   for (int a = 0; a < n; ++a) sort_queue(a);
 
   std::vector<char> taken(cell.holes().size(), 0);
+  // A hole whose detected pose is too uncertain takes no part.
+  for (std::size_t h = 0; h < taken.size(); ++h) {
+    if (problem.refused_holes.count(cell.holes()[h].geometry.name) != 0) taken[h] = 1;
+  }
   std::vector<char> handed(parts.size(), 0);
   std::vector<CellTask> tasks;
   CellClock clock;

@@ -1,5 +1,7 @@
 #include "plan/plan_bench.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -18,12 +20,19 @@
 #include "io/statistics.h"
 #include "perception/perceive.h"
 #include "plan/arm_models.h"
+#include "plan/uncertainty_screen.h"
 
 namespace bodyspace::plan {
 namespace {
 
 using io::Median;
 using io::Quantile;
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 // The simulator's numbers of an accepted (or rejected) program.
 void FromSimulation(const hw::SimulationSummary& sim, PlanBenchRun* r) {
@@ -45,6 +54,9 @@ void FromPlan(const VerifiedPlan& v, PlanBenchRun* r) {
   r->waits = v.plan.waits;
   r->relocations = v.plan.relocations;
   r->planning_time = v.total_time;
+  r->emitted = v.verified;
+  r->refused_parts = static_cast<int>(v.refused_parts.size());
+  r->refused_holes = static_cast<int>(v.refused_holes.size());
   if (v.verified) {
     FromSimulation(v.verification, r);
   } else {
@@ -110,6 +122,7 @@ bool PlanBenchOptions::IsValid(std::string* error) const {
       return fail("kinds: 'random' needs counts; not benched");
   }
   if (seeds < 1) return fail("seeds: must be >= 1, got " + std::to_string(seeds));
+  if (frames < 1 || frames > 30) return fail("frames: must be in 1..30");
   if (!(detection_margin >= 0.0 && detection_margin <= 0.05))
     return fail("detection_margin: must be in [0, 0.05] m");
   if (out_dir.empty()) return fail("out_dir: an output directory is required");
@@ -140,7 +153,15 @@ nlohmann::json PlanBenchRun::ToJson() const {
           {"planning_time_s", planning_time},
           {"min_arm_clearance_m", min_clearance},
           {"busy_share", busy_share},
-          {"proven_optimal", proven}};
+          {"proven_optimal", proven},
+          {"emitted", emitted},
+          {"unsafe", unsafe},
+          {"refused_parts", refused_parts},
+          {"refused_holes", refused_holes},
+          {"inserted_planning_on_truth",
+           inserted_true >= 0 ? nlohmann::json(inserted_true) : nlohmann::json(nullptr)},
+          {"frames", frames},
+          {"perception_cpu_s", perception_cpu}};
 }
 
 std::string PlanBenchSummary::BriefReport() const {
@@ -157,8 +178,9 @@ std::string PlanBenchSummary::FullReport() const {
     s << "\n### " << kind << "\n\n";
     s << "| planner | completed / possible | inserted | makespan (s, median) | makespan / optimal "
          "(median) | waits (median) | relocations | busy share per arm (median) | min clearance "
-         "(mm) | planning time (s, median) | verdict |\n";
-    s << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "(mm) | planning time (s, median) | verdict | unsafe | refused parts / holes | "
+         "inserted vs on the truth | frames | perception CPU per frame (ms, median / max) |\n";
+    s << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const char* name : kStrategies) {
       if (!per.contains(name)) continue;
       const nlohmann::json& a = per[name];
@@ -173,7 +195,16 @@ std::string PlanBenchSummary::FullReport() const {
         << a["relocations"].get<int>() << " | " << (busy.empty() ? "-" : busy) << " | "
         << Fixed(a["min_clearance_m"].get<double>() * 1e3, 1) << " | "
         << Fixed(a["planning_time_median_s"].get<double>(), 3) << " | " << a["verified"].get<int>()
-        << "/" << a["runs"].get<int>() << " passed |\n";
+        << "/" << a["runs"].get<int>() << " passed | " << a["unsafe"].get<int>() << " | "
+        << a["refused_parts"].get<int>() << " / " << a["refused_holes"].get<int>() << " | "
+        << (a.contains("inserted_planning_on_truth")
+                ? std::to_string(a["inserted"].get<int>()) + " / " +
+                      std::to_string(a["inserted_planning_on_truth"].get<int>()) + " (" +
+                      Fixed(100.0 * a["inserted_over_truth"].get<double>(), 1) + " %)"
+                : std::string("-"))
+        << " | " << a["frames_max"].get<int>() << " | "
+        << Fixed(a["perception_cpu_ms_per_frame_median"].get<double>(), 0) << " / "
+        << Fixed(a["perception_cpu_ms_per_frame_max"].get<double>(), 0) << " |\n";
     }
     if (per.contains("floors")) {
       if (per.contains("neural") && per["neural"].contains("seeds_comparable_with_engineered")) {
@@ -255,16 +286,9 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
     perceiver = std::make_unique<perception::Perceiver>(cell.description(),
                                                         perception::PerceptionOptions{});
   }
-  // Verification on a detected scene allows for the camera's pose error; the final judgement
-  // on the true layout does not.
   VerifiedPlanningOptions neural_options = options.neural;
   EngineeredVerifiedOptions engineered_options = options.engineered;
-  if (options.detected_scenes) {
-    for (hw::SimOptions* sim : {&neural_options.sim, &engineered_options.sim}) {
-      sim->arm_object_margin += options.detection_margin;
-      sim->part_object_margin += options.detection_margin;
-    }
-  }
+
   int perception_failures = 0, unseen = 0, phantoms = 0;
 
   const int total = static_cast<int>(options.kinds.size()) * options.seeds;
@@ -293,16 +317,27 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         render.noise = hw::DepthNoise::kKinect;
         render.seed = seed;
         io::Frame frame;
-        const hw::RenderSummary rs =
+        hw::RenderSummary rs =
             hw::RenderScene(render, hw::SceneMeshOptions{}, cell.description(), truth, {}, &frame);
+        // Further frames of the same view, each with its own noise (as `render --frames`).
+        for (int f = 2; f <= options.frames && rs.IsSuccess(); ++f) {
+          hw::RenderOptions more = render;
+          more.seed = seed + 1000000ull * static_cast<std::uint64_t>(f - 1);
+          io::Frame next;
+          rs = hw::RenderScene(more, hw::SceneMeshOptions{}, cell.description(), truth, {}, &next);
+          frame.more_depths.push_back(next.depth);
+        }
         perception::PerceptionSummary ps;
         if (rs.IsSuccess()) {
           seen = io::Scene{};
+          const double cpu0 = ThreadCpuSeconds();
           try {
             ps = perceiver->Run(perception::FramePoints(frame), &seen);
           } catch (const Error& e) {
             ps.message = e.what();
           }
+          base.perception_cpu = ThreadCpuSeconds() - cpu0;
+          base.frames = frame.frames();
         }
         if (!rs.IsSuccess() || !ps.IsSuccess()) {
           ++perception_failures;
@@ -343,12 +378,28 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
           if (strategy == "neural" && !neural) {
             r.note = "no models given";
           } else {
+            // Verification on a detected scene allows for each object's pose bound; the final
+            // judgement on the true layout does not.
+            VerifiedPlanningOptions on_seen = neural_options;
+            EngineeredVerifiedOptions engineered_on_seen = engineered_options;
+            SetDetectionMargins(cell.catalogue(), seen, options.detection_margin, &on_seen.sim);
+            SetDetectionMargins(cell.catalogue(), seen, options.detection_margin,
+                                &engineered_on_seen.sim);
             const VerifiedPlan v =
-                strategy == "neural"   ? PlanAndVerify(*space, seen, neural_options)
-                : strategy == "learnt" ? PlanAndVerify(*learnt_space, seen, neural_options)
-                                       : PlanAndVerifyEngineered(cell, seen, engineered_options);
+                strategy == "neural"   ? PlanAndVerify(*space, seen, on_seen)
+                : strategy == "learnt" ? PlanAndVerify(*learnt_space, seen, on_seen)
+                                       : PlanAndVerifyEngineered(cell, seen, engineered_on_seen);
             FromPlan(v, &r);
-            if (v.verified && perceiver) judge_program(v.plan.program, &r);
+            if (v.verified && perceiver) {
+              judge_program(v.plan.program, &r);
+              r.unsafe = !r.verified;
+            }
+            // The reference: the same planner on the true layout.
+            if (perceiver && options.plan_true_too && strategy == "neural") {
+              VerifiedPlanningOptions on_truth = options.neural;
+              const VerifiedPlan t = PlanAndVerify(*space, truth, on_truth);
+              r.inserted_true = t.verified ? t.verification.report.parts_inserted : 0;
+            }
             r.note = seen_note + r.note;
           }
         } else if (options.run_exact) {
@@ -408,9 +459,21 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       std::vector<double> ms, ratio, waits, plan_s, clearance;
       std::vector<std::vector<double>> busy;
       int runs = 0, verified = 0, completed = 0, inserted = 0, relocations = 0;
+      int unsafe = 0, refused_parts = 0, refused_holes = 0, inserted_true = 0,
+          inserted_compared = 0, max_frames = 0;
+      std::vector<double> cpu_per_frame_ms;
       for (const PlanBenchRun& r : summary.runs) {
         if (r.kind != kname || r.strategy != name || !r.ran) continue;
         ++runs;
+        unsafe += r.unsafe;
+        refused_parts += r.refused_parts;
+        refused_holes += r.refused_holes;
+        max_frames = std::max(max_frames, r.frames);
+        if (r.frames > 0) cpu_per_frame_ms.push_back(1e3 * r.perception_cpu / r.frames);
+        if (r.inserted_true >= 0) {
+          inserted_true += r.inserted_true;
+          inserted_compared += r.verified ? r.inserted : 0;
+        }
         completed_by[name][r.seed] = r.verified ? r.completed : 0;
         plan_s.push_back(r.planning_time);
         if (!r.verified) continue;
@@ -442,7 +505,21 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
           {"busy_share_median", busy_median},
           {"min_clearance_m",
            clearance.empty() ? 0.0 : *std::min_element(clearance.begin(), clearance.end())},
-          {"planning_time_median_s", Median(plan_s)}};
+          {"planning_time_median_s", Median(plan_s)},
+          {"unsafe", unsafe},
+          {"refused_parts", refused_parts},
+          {"refused_holes", refused_holes},
+          {"frames_max", max_frames},
+          {"perception_cpu_ms_per_frame_median", Median(cpu_per_frame_ms)},
+          {"perception_cpu_ms_per_frame_max",
+           cpu_per_frame_ms.empty()
+               ? 0.0
+               : *std::max_element(cpu_per_frame_ms.begin(), cpu_per_frame_ms.end())}};
+      if (inserted_true > 0 || inserted_compared > 0) {
+        per[name]["inserted_planning_on_truth"] = inserted_true;
+        per[name]["inserted_over_truth"] =
+            inserted_true > 0 ? static_cast<double>(inserted_compared) / inserted_true : 1.0;
+      }
       makespans[kname].push_back(ms);
       ratios[name].insert(ratios[name].end(), ratio.begin(), ratio.end());
     }
@@ -484,6 +561,17 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         per["engineered"]["makespan_median_on_comparable_s"] = Median(me);
       floors["median_makespan_not_above_engineered"] =
           mn.empty() ? nlohmann::json() : nlohmann::json(Median(mn) <= Median(me));
+      if (options.detected_scenes) {
+        const nlohmann::json& n = per["neural"];
+        floors["no_unsafe_program"] = n["unsafe"].get<int>() == 0;
+        floors["insertions_99pct_of_truth"] =
+            n.contains("inserted_over_truth")
+                ? nlohmann::json(n["inserted_over_truth"].get<double>() >= 0.99)
+                : nlohmann::json();
+        floors["at_most_5_frames"] = n["frames_max"].get<int>() <= 5;
+        floors["perception_150ms_cpu_per_frame"] =
+            n["perception_cpu_ms_per_frame_max"].get<double>() <= 150.0;
+      }
       per["floors"] = floors;
       per["neural"]["seeds_completing_fewer_than_engineered"] = seeds_below("engineered");
       per["neural"]["seeds_completing_fewer_than_exact"] = seeds_below("exact");
@@ -532,6 +620,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
                             {"learnt_reward_seen_layouts", learnt_seen},
                             {"scenes", options.detected_scenes ? "detected" : "true"},
                             {"detection_margin_m", options.detection_margin},
+                            {"frames", options.detected_scenes ? options.frames : 0},
                             {"perception_failures", perception_failures},
                             {"unseen_objects", unseen},
                             {"phantom_detections", phantoms},

@@ -38,7 +38,15 @@ struct PlanBenchOptions {
   bool learnt_reward = false;
   // Plan on the perceived scene (see above); false: on the true layout.
   bool detected_scenes = true;
-  double detection_margin = 0.003;  // m, as `bodyspace plan --detection-margin`
+  // m, as `bodyspace plan --detection-margin`: the margin of detected objects without their own
+  // pose bound (perception states one for every object, so this is a fallback).
+  double detection_margin = 0.003;
+  // Detected scenes: depth frames rendered per layout (independent noise) and fused before
+  // perception (perception::FuseDepthFrames).
+  int frames = 5;
+  // Detected scenes: the neural planner also plans on the true layout, the reference its
+  // insertions on the detected scene are counted against.
+  bool plan_true_too = true;
   VerifiedPlanningOptions neural;
   EngineeredVerifiedOptions engineered;
   ExactSchedulerOptions exact = [] {
@@ -57,6 +65,15 @@ struct PlanBenchRun {
   std::string strategy;   // "neural", "learnt", "engineered", "exact"
   bool ran = false;       // false: not applicable (see note)
   bool verified = false;  // the cell simulator accepted the program
+  // Detected scenes: a program was emitted (verified on the detected scene) and failed on the
+  // true layout.
+  bool emitted = false;
+  bool unsafe = false;
+  int refused_parts = 0;   // not planned: pose too uncertain to grasp
+  int refused_holes = 0;   // not planned into: pose too uncertain to insert
+  int inserted_true = -1;  // neural on detected scenes: parts inserted planning on the truth
+  int frames = 0;          // depth frames perceived (0: planned on the truth)
+  double perception_cpu = 0.0;  // s, fusion and perception of the layout, one thread
   std::string verdict;    // the simulator's brief report, or why nothing ran
   std::string note;
   int parts = 0;

@@ -9,6 +9,7 @@
 #include "io/scene.h"
 #include "io/val3_writer.h"
 #include "plan/plan_figures.h"
+#include "plan/uncertainty_screen.h"
 
 namespace bodyspace::plan {
 
@@ -73,6 +74,13 @@ nlohmann::json PlanReportJson(const VerifiedPlan& v) {
   for (const UnplacedPart& u : p.unplaced)
     unplaced.push_back({{"part", u.part}, {"reason", u.reason}});
   j["unreachable_parts"] = unplaced;
+  // Not planned because the detected pose is too uncertain (look again with more frames).
+  nlohmann::json refused = {{"parts", nlohmann::json::array()}, {"holes", nlohmann::json::array()}};
+  for (const UnplacedPart& u : v.refused_parts)
+    refused["parts"].push_back({{"part", u.part}, {"reason", u.reason}});
+  for (const UnplacedPart& u : v.refused_holes)
+    refused["holes"].push_back({{"hole", u.part}, {"reason", u.reason}});
+  j["refused_for_uncertainty"] = refused;
   nlohmann::json attempts = nlohmann::json::array();
   for (const VerificationAttempt& a : v.attempts) {
     attempts.push_back(
@@ -106,11 +114,9 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
   EngineeredVerifiedOptions engineered = options.engineered;
   bool detected = false;
   for (const io::SceneObject& o : scene.objects) detected = detected || o.confidence.has_value();
-  if (detected) {
-    for (hw::SimOptions* sim : {&planning.sim, &engineered.sim}) {
-      sim->arm_object_margin += options.detection_margin;
-      sim->part_object_margin += options.detection_margin;
-    }
+  // Each detected object's own pose bound, the global margin for those without one.
+  for (hw::SimOptions* sim : {&planning.sim, &engineered.sim}) {
+    SetDetectionMargins(cell.catalogue(), scene, options.detection_margin, sim);
   }
   VerifiedPlan v = neural ? PlanAndVerify(PlanningSpace(cell, models), scene, planning)
                           : PlanAndVerifyEngineered(cell, scene, engineered);

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <sstream>
 
+#include "plan/uncertainty_screen.h"
+
 namespace bodyspace::plan {
 
 bool VerifiedPlanningOptions::IsValid(std::string* error) const {
@@ -40,6 +42,11 @@ VerifiedPlan VerifyByReplanning(const hw::Cell& cell, const io::Scene& scene,
   VerifiedPlan out;
   AssemblyProblem problem;
   problem.scene = scene;
+  const UncertaintyScreen screen =
+      ScreenUncertainty(cell.catalogue(), scene, sim_options.world);
+  screen.ApplyTo(&problem);
+  out.refused_parts = screen.refused_parts;
+  out.refused_holes = screen.refused_holes;
   bool conservative = start_conservative;
   for (int attempt = 0; attempt < max_attempts; ++attempt) {
     PlanResult plan = solve(problem, conservative);
@@ -91,6 +98,12 @@ VerifiedPlan VerifyByReplanning(const hw::Cell& cell, const io::Scene& scene,
       problem.exclusion_reasons.push_back({record.excluded, v->message});
     }
     out.attempts.push_back(record);
+  }
+  // A refused part is left for its uncertainty, whatever the planner made of its exclusion.
+  for (UnplacedPart& u : out.plan.unplaced) {
+    for (const UnplacedPart& r : screen.refused_parts) {
+      if (r.part == u.part) u.reason = r.reason;
+    }
   }
   if (!out.verified && out.plan.status != PlanStatus::kInvalidOptions) {
     out.plan.status = PlanStatus::kFailed;

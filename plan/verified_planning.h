@@ -61,6 +61,10 @@ struct VerifiedPlan {
   PlanResult plan;                     // status kFailed when no attempt passed
   hw::SimulationSummary verification;  // of the accepted plan (or the last attempt)
   std::vector<VerificationAttempt> attempts;
+  // Parts and holes not planned because their detected pose is too uncertain (the scene's
+  // bounds against the capture range and the insertion play; ScreenUncertainty), with why.
+  std::vector<UnplacedPart> refused_parts;
+  std::vector<UnplacedPart> refused_holes;
   bool verified = false;
   double total_time = 0.0;  // s, planning and verifying
 
@@ -70,7 +74,9 @@ struct VerifiedPlan {
 VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
                            const VerifiedPlanningOptions& options = {});
 
-// The verification loop every strategy shares: `solve(problem, conservative)` plans the
+// The verification loop every strategy shares: parts and holes whose detected pose bound does not
+// fit the capture range or the insertion play (ScreenUncertainty) are refused before the first
+// plan; `solve(problem, conservative)` plans the
 // problem (conservative: every sub-task serialised, or however the strategy keeps arms apart
 // most); each plan runs through hw::Simulate on `scene`; a rejected one is re-planned first
 // conservatively, then without the sub-task the first violation lies in, until a program passes,

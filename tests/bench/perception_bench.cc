@@ -4,7 +4,13 @@
 // perceived. Prints a table and writes it as JSON.
 //
 //   bodyspace-bench-perception [--scenes 50] [--seed 1000] [--fill 0.35] [--out FILE.json]
-//                              [--kind KIND ...] [--keep-failures DIR]
+//                              [--kind KIND ...] [--keep-failures DIR] [--frames N]
+//
+// With --frames N every scene is rendered N times with independent noise and perceived from the
+// fused depth (perception::FuseDepthFrames); CPU is reported per scene and per frame. The
+// "calibration" table checks the stated 99 % bounds (io::PoseUncertainty): the share of objects
+// (and of holes, by their bound at the hole's offset) whose true pose lies within them, and the
+// scale of the uncalibrated bound that would hold 99 %.
 #include <time.h>
 
 #include <CLI/CLI.hpp>
@@ -49,6 +55,21 @@ double Quantile(std::vector<double> v, double q) {
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
+// The share of ratios (error over bound) at most 1.
+double Covered(const std::vector<double>& ratios) {
+  if (ratios.empty()) return std::nan("");
+  return static_cast<double>(std::count_if(ratios.begin(), ratios.end(),
+                                           [](double r) { return r <= 1.0; })) /
+         static_cast<double>(ratios.size());
+}
+
+double YawDifference(double a, double b) {
+  double d = std::fmod(a - b, M_PI);
+  if (d > 0.5 * M_PI) d -= M_PI;
+  if (d < -0.5 * M_PI) d += M_PI;
+  return std::abs(d);
+}
+
 constexpr double kNearStand = 0.040;  // m between a fuse's wall and a stand's footprint
 constexpr std::size_t kWorstKept = 20;
 
@@ -74,6 +95,13 @@ struct Tally {
   std::vector<double> icp_stand_ms, icp_part_ms;        // wall time of one object's ICP
   nlohmann::json failures = nlohmann::json::array();    // misses, false positives, wrong kinds
   std::vector<double> wall_ms_10, cpu_ms_10;            // scenes of at least 10 objects
+  std::vector<double> plane_sigma_mm;
+  std::vector<double> cpu_ms_per_frame;                 // scene CPU (fusion included) / frames
+  // Calibration: error over the stated bound (covered when <= 1) and over the uncalibrated one
+  // (its p99 is the scale that would hold 99 %), per class.
+  std::vector<double> fuse_ratio, fuse_raw_ratio, stand_ratio, stand_raw_ratio, yaw_ratio,
+      yaw_raw_ratio, hole_ratio;
+  std::vector<double> fuse_bound_mm, stand_bound_mm, end_hole_bound_mm, yaw_bound_deg;
 
   void Add(const perception::SceneComparison& c) {
     truth += c.truth_objects;
@@ -110,6 +138,19 @@ struct Tally {
                             {&render_ms, &t.render_ms},
                             {&wall_ms_10, &t.wall_ms_10},
                             {&cpu_ms_10, &t.cpu_ms_10},
+                            {&cpu_ms_per_frame, &t.cpu_ms_per_frame},
+                            {&plane_sigma_mm, &t.plane_sigma_mm},
+                            {&fuse_ratio, &t.fuse_ratio},
+                            {&fuse_raw_ratio, &t.fuse_raw_ratio},
+                            {&stand_ratio, &t.stand_ratio},
+                            {&stand_raw_ratio, &t.stand_raw_ratio},
+                            {&yaw_ratio, &t.yaw_ratio},
+                            {&yaw_raw_ratio, &t.yaw_raw_ratio},
+                            {&hole_ratio, &t.hole_ratio},
+                            {&fuse_bound_mm, &t.fuse_bound_mm},
+                            {&stand_bound_mm, &t.stand_bound_mm},
+                            {&end_hole_bound_mm, &t.end_hole_bound_mm},
+                            {&yaw_bound_deg, &t.yaw_bound_deg},
                             {&extract_ms, &t.extract_ms},
                             {&cluster_ms, &t.cluster_ms},
                             {&pose_ms, &t.pose_ms},
@@ -144,7 +185,9 @@ struct Tally {
           {"max", Quantile(stand_errors, 1.0)},
           {"n", stand_errors.size()}}},
         {"stand_yaw_error_deg",
-         {{"median", Quantile(stand_yaw_errors, 0.5)}, {"p99", Quantile(stand_yaw_errors, 0.99)}}},
+         {{"median", Quantile(stand_yaw_errors, 0.5)},
+          {"p99", Quantile(stand_yaw_errors, 0.99)},
+          {"max", Quantile(stand_yaw_errors, 1.0)}}},
         {"hole_error_mm",
          {{"median", Quantile(hole_errors, 0.5)},
           {"p99", Quantile(hole_errors, 0.99)},
@@ -159,6 +202,32 @@ struct Tally {
          {{"median", Quantile(cpu_ms, 0.5)},
           {"p95", Quantile(cpu_ms, 0.95)},
           {"max", Quantile(cpu_ms, 1.0)}}},
+        {"plane_sigma_mm",
+         {{"median", Quantile(plane_sigma_mm, 0.5)}, {"max", Quantile(plane_sigma_mm, 1.0)}}},
+        {"perceive_cpu_ms_per_frame",
+         {{"median", Quantile(cpu_ms_per_frame, 0.5)},
+          {"p95", Quantile(cpu_ms_per_frame, 0.95)},
+          {"max", Quantile(cpu_ms_per_frame, 1.0)}}},
+        {"calibration",
+         {{"fuse_within_bound", Covered(fuse_ratio)},
+          {"fuse_scale_for_p99", Quantile(fuse_raw_ratio, 0.99)},
+          {"stand_within_bound", Covered(stand_ratio)},
+          {"stand_scale_for_p99", Quantile(stand_raw_ratio, 0.99)},
+          {"stand_yaw_within_bound", Covered(yaw_ratio)},
+          {"stand_yaw_scale_for_p99", Quantile(yaw_raw_ratio, 0.99)},
+          {"hole_within_bound", Covered(hole_ratio)},
+          {"objects", fuse_ratio.size() + stand_ratio.size()},
+          {"holes", hole_ratio.size()},
+          {"fuse_bound_mm",
+           {{"median", Quantile(fuse_bound_mm, 0.5)}, {"p99", Quantile(fuse_bound_mm, 0.99)}}},
+          {"stand_bound_mm",
+           {{"median", Quantile(stand_bound_mm, 0.5)}, {"p99", Quantile(stand_bound_mm, 0.99)}}},
+          {"stand_yaw_bound_deg",
+           {{"median", Quantile(yaw_bound_deg, 0.5)}, {"p99", Quantile(yaw_bound_deg, 0.99)}}},
+          {"end_hole_bound_mm",
+           {{"median", Quantile(end_hole_bound_mm, 0.5)},
+            {"p99", Quantile(end_hole_bound_mm, 0.99)},
+            {"max", Quantile(end_hole_bound_mm, 1.0)}}}}},
         {"render_wall_ms", {{"median", Quantile(render_ms, 0.5)}}},
         {"failures", failures},
         {"worst_fuses", WorstFirst(worst_parts)},
@@ -222,6 +291,7 @@ int main(int argc, char** argv) {
   std::string out = "bench_perception.json";
   std::vector<std::string> only_kinds;
   std::string keep_failures;
+  int frames = 1;
   CLI::App app("perception accuracy and speed on simulated Kinect frames");
   app.add_option("--scenes", scenes, "scenes per layout kind")->capture_default_str();
   app.add_option("--seed", seed0, "first seed (tests use seeds below 100)")->capture_default_str();
@@ -230,6 +300,9 @@ int main(int argc, char** argv) {
   app.add_option("--kind", only_kinds, "only these layout kinds (repeatable; default: all)");
   app.add_option("--keep-failures", keep_failures,
                  "write truth.json, frame/ and detected.json of every scene with a failure here");
+  app.add_option("--frames", frames, "depth frames per scene, fused before perception")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 30));
   CLI11_PARSE(app, argc, argv);
   // The floor is per core: OpenCV would otherwise spread k-means and the distance transform
   // over its thread pool, which the per-thread CPU clock below does not see.
@@ -275,13 +348,26 @@ int main(int argc, char** argv) {
         const hw::RenderSummary rs =
             hw::RenderScene(render, hw::SceneMeshOptions{}, desc, truth, {}, &frame);
         if (!rs.IsSuccess()) throw Error(rs.BriefReport());
+        for (int f = 2; f <= frames; ++f) {
+          hw::RenderOptions more = render;
+          more.seed = seed + 1000000ull * static_cast<std::uint64_t>(f - 1);
+          io::Frame next;
+          const hw::RenderSummary ms =
+              hw::RenderScene(more, hw::SceneMeshOptions{}, desc, truth, {}, &next);
+          if (!ms.IsSuccess()) throw Error(ms.BriefReport());
+          frame.more_depths.push_back(next.depth);
+        }
+        const double fuse_cpu0 = ThreadCpuSeconds();
         const io::Points3 points = perception::FramePoints(frame);
+        const double fuse_cpu_ms = 1e3 * (ThreadCpuSeconds() - fuse_cpu0);
         io::Scene detected;
         const auto wall0 = std::chrono::steady_clock::now();
         const double cpu0 = ThreadCpuSeconds();
         std::vector<perception::Detection> details;
         const perception::PerceptionSummary ps = perceiver.Run(points, &detected, &details);
         const double cpu_ms = 1e3 * (ThreadCpuSeconds() - cpu0);
+        tally.cpu_ms_per_frame.push_back((cpu_ms + fuse_cpu_ms) / frames);
+        tally.plane_sigma_mm.push_back(1e3 * ps.plane_sigma);
         const double wall_ms =
             1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
         if (!ps.IsSuccess()) throw Error(ps.BriefReport());
@@ -300,6 +386,45 @@ int main(int argc, char** argv) {
                                        {"clearance_mm", 1e3 * clearance}});
         }
         tally.worst_parts = WorstFirst(tally.worst_parts);
+        for (const auto& m : cmp.matches) {
+          if (m.detected < 0 || !m.kind_correct) continue;
+          const io::SceneObject& t = truth.objects[static_cast<std::size_t>(m.truth)];
+          const perception::Detection& det = details[static_cast<std::size_t>(m.detected)];
+          const io::PoseUncertainty& u = *det.object.uncertainty;
+          const io::ObjectKind& kind = desc.catalogue.Get(t.kind);
+          if (!kind.IsStand()) {
+            tally.fuse_ratio.push_back(m.distance / u.bound_xy);
+            tally.fuse_raw_ratio.push_back(m.distance / det.raw_bound_xy);
+            tally.fuse_bound_mm.push_back(1e3 * u.bound_xy);
+            continue;
+          }
+          const double yaw_error = YawDifference(t.yaw, det.object.yaw);
+          tally.stand_ratio.push_back(m.distance / u.bound_xy);
+          tally.stand_raw_ratio.push_back(m.distance / det.raw_bound_xy);
+          tally.yaw_ratio.push_back(yaw_error / u.bound_yaw);
+          tally.yaw_raw_ratio.push_back(yaw_error / det.raw_bound_yaw);
+          tally.stand_bound_mm.push_back(1e3 * u.bound_xy);
+          tally.yaw_bound_deg.push_back(180.0 / M_PI * u.bound_yaw);
+          double end = 0.0;
+          for (const io::HoleSpec& h : kind.holes) end = std::max(end, std::abs(h.local_x));
+          tally.end_hole_bound_mm.push_back(1e3 * u.BoundAt(end));
+          const std::vector<io::HoleInWorld> seen = io::HolesOf(det.object, kind);
+          std::vector<io::HoleSpec> sorted = kind.holes;
+          std::sort(sorted.begin(), sorted.end(),
+                    [](const io::HoleSpec& a, const io::HoleSpec& b) { return a.local_x < b.local_x; });
+          const std::vector<io::HoleInWorld> real = io::HolesOf(t, kind);
+          for (std::size_t h = 0; h < real.size(); ++h) {
+            const io::HoleInWorld* nearest = nullptr;
+            for (const io::HoleInWorld& d : seen) {
+              if (nearest == nullptr || (d.top - real[h].top).head<2>().norm() <
+                                            (nearest->top - real[h].top).head<2>().norm())
+                nearest = &d;
+            }
+            if (nearest == nullptr) continue;
+            const double err = (nearest->top - real[h].top).head<2>().norm();
+            tally.hole_ratio.push_back(err / u.BoundAt(sorted[h].local_x));
+          }
+        }
         std::vector<bool> matched(detected.objects.size(), false);
         for (const auto& m : cmp.matches) {
           const io::SceneObject& t = truth.objects[static_cast<std::size_t>(m.truth)];
@@ -360,6 +485,7 @@ int main(int argc, char** argv) {
                             {"fill_probability", fill},
                             {"generation_failures", generation_failures},
                             {"model_setup_ms", 1e3 * perceiver.setup_time()},
+                            {"frames", frames},
                             {"kinds", nlohmann::json::object()}};
     for (const auto& [name, t] : per_kind) {
       table["kinds"][name] = t.ToJson();
@@ -403,7 +529,8 @@ int main(int argc, char** argv) {
                 << "\n";
     }
     for (const char* key :
-         {"fuse_error_mm", "fuse_near_stand_error_mm", "stand_error_mm", "hole_error_mm"}) {
+         {"fuse_error_mm", "fuse_near_stand_error_mm", "stand_error_mm", "stand_yaw_error_deg",
+          "hole_error_mm", "plane_sigma_mm", "perceive_cpu_ms_per_frame", "calibration"}) {
       std::cout << key << ": " << table["all"][key].dump() << "\n";
     }
     std::cout << "worst fuses:\n";

@@ -126,6 +126,36 @@ TEST(FrameFormat, FrameDirectoryRoundTrips) {
   EXPECT_NEAR(back.cloud(0, 2), 0.5, 1e-6);
 }
 
+TEST(FrameFormat, SeveralDepthFramesRoundTripAndAreNumberedWithoutGaps) {
+  testing::TestDir dir;
+  Frame three = SmallFrame();
+  three.more_depths = {cv::Mat(6, 8, CV_32FC1, cv::Scalar(0.901f)),
+                       cv::Mat(6, 8, CV_32FC1, cv::Scalar(0.902f))};
+  const fs::path f = dir.path() / "frame";
+  WriteArtifact(f, three);
+  EXPECT_TRUE(fs::exists(f / "depth_2.png"));
+  const Frame back = ReadFrame(f);
+  ASSERT_EQ(back.frames(), 3);
+  EXPECT_NEAR(back.more_depths[1].at<float>(0, 0), 0.902, 1e-4);
+  // A frame of one depth image reads as before.
+  WriteArtifact(dir.path() / "one", SmallFrame());
+  EXPECT_EQ(ReadFrame(dir.path() / "one").frames(), 1);
+
+  ReadFrameOptions no_manifest;
+  no_manifest.verify_manifest = false;
+  fs::rename(f / "depth_2.png", f / "depth_4.png");
+  EXPECT_THAT(ErrorOf([&] { ReadFrame(f, no_manifest); }),
+              HasSubstr("depth_2.png: missing: depth frames are numbered without gaps"));
+  fs::rename(f / "depth_4.png", f / "depth_x.png");
+  EXPECT_THAT(ErrorOf([&] { ReadFrame(f, no_manifest); }), HasSubstr("depth_<k>.png"));
+  fs::remove(f / "depth_x.png");
+  cv::imwrite((f / "depth_2.png").string(), cv::Mat(3, 8, CV_16UC1, cv::Scalar(1)));
+  EXPECT_THAT(ErrorOf([&] { ReadFrame(f, no_manifest); }), HasSubstr("depth_2.png"));
+  Frame bad = SmallFrame();
+  bad.more_depths = {cv::Mat(6, 8, CV_8UC1, cv::Scalar(1))};
+  EXPECT_THAT(ErrorOf([&] { ValidateFrame(bad, "mem"); }), HasSubstr("depth_2.png"));
+}
+
 TEST(FrameFormat, BrokenFrameDirectoriesFailWithTheFileNamed) {
   testing::TestDir dir;
   const fs::path f = dir.path() / "frame";

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <sstream>
 
 #include "io/error.h"
@@ -48,6 +49,45 @@ TEST(Scene, ParsesAndRoundTrips) {
   ASSERT_EQ(again.objects.size(), 2u);
   EXPECT_EQ(again.objects[1].position, s.objects[1].position);
   EXPECT_EQ(again.objects[1].yaw, s.objects[1].yaw);
+}
+
+const char* kUncertain = R"({"format": "bodyspace.scene/1", "frame": "world", "objects": [
+  {"id": "stand1", "kind": "stand-3x14", "position": [0.3, -0.1, 0.0], "yaw": 0.5,
+   "confidence": 0.9, "uncertainty": {"covariance_xy_m2": [4e-8, 1e-8, 9e-8],
+   "yaw_variance_rad2": 1e-6, "bound_xy_m": 0.0009, "bound_yaw_rad": 0.004}}]})";
+
+TEST(Scene, UncertaintyRoundTripsAndOldFilesHaveNone) {
+  const Scene s = Parse(kUncertain);
+  ASSERT_TRUE(s.objects[0].uncertainty.has_value());
+  const PoseUncertainty& u = *s.objects[0].uncertainty;
+  EXPECT_DOUBLE_EQ(u.covariance_xy(0, 1), 1e-8);
+  EXPECT_DOUBLE_EQ(u.covariance_xy(1, 0), 1e-8);
+  EXPECT_DOUBLE_EQ(u.bound_xy, 0.0009);
+  // An end hole 45 mm out: the centre's bound and what the yaw bound turns it by.
+  EXPECT_NEAR(u.BoundAt(-0.045), std::hypot(0.0009, 0.045 * 0.004), 1e-15);
+  EXPECT_DOUBLE_EQ(u.BoundAt(0.0), 0.0009);
+  std::ostringstream out;
+  WriteScene(out, s);
+  const Scene again = Parse(out.str());
+  ASSERT_TRUE(again.objects[0].uncertainty.has_value());
+  EXPECT_EQ(again.objects[0].uncertainty->covariance_xy, u.covariance_xy);
+  EXPECT_EQ(again.objects[0].uncertainty->bound_yaw, u.bound_yaw);
+  // Files written before the field existed load, without it.
+  for (const SceneObject& o : Parse(kGood).objects) EXPECT_FALSE(o.uncertainty.has_value());
+}
+
+TEST(Scene, BadUncertaintiesNameTheProblem) {
+  EXPECT_THAT(ErrorOf(Replace(kUncertain, "[4e-8, 1e-8, 9e-8]", "[4e-8, 1e-7, 9e-8]")),
+              HasSubstr("positive definite"));
+  EXPECT_THAT(ErrorOf(Replace(kUncertain, "[4e-8, 1e-8, 9e-8]", "[-4e-8, 0, 9e-8]")),
+              HasSubstr("positive definite"));
+  EXPECT_THAT(ErrorOf(Replace(kUncertain, "[4e-8, 1e-8, 9e-8]", "[4e-8, 9e-8]")),
+              HasSubstr("covariance_xy_m2"));
+  EXPECT_THAT(ErrorOf(Replace(kUncertain, "\"bound_xy_m\": 0.0009", "\"bound_xy_m\": -1")),
+              HasSubstr("bound_xy_m"));
+  EXPECT_THAT(ErrorOf(Replace(kUncertain, ", \"bound_yaw_rad\": 0.004", "")),
+              HasSubstr("bound_yaw_rad"));
+  EXPECT_THAT(ErrorOf(Replace(kUncertain, "1e-6", "nan")), HasSubstr("scene.json"));
 }
 
 TEST(Scene, HolesAreNumberedFromLocalMinusX) {

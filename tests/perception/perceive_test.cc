@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -10,6 +11,7 @@
 #include "datasets/scene_generator.h"
 #include "hw/cell.h"
 #include "hw/render.h"
+#include "hw/render_stage.h"
 #include "io/error.h"
 #include "io/manifest.h"
 #include "perception/detection_metrics.h"
@@ -201,6 +203,126 @@ TEST(Perceive, CylinderCentreFitIgnoresANeighboursPoints) {
             centre);
 }
 
+// The detection nearest to (x, y), with its uncertainty.
+const io::SceneObject& Nearest(const io::Scene& scene, double x, double y) {
+  const io::SceneObject* best = nullptr;
+  for (const io::SceneObject& o : scene.objects) {
+    if (best == nullptr || (o.position.head<2>() - Eigen::Vector2d(x, y)).norm() <
+                               (best->position.head<2>() - Eigen::Vector2d(x, y)).norm())
+      best = &o;
+  }
+  EXPECT_NE(best, nullptr);
+  return *best;
+}
+
+// The points of the object at (x, y) within `radius` and above the tray, thinned to one in
+// `keep_one_in` (or, with `half`, those beyond x removed: its far half unseen).
+io::Points3 Thin(const io::Points3& points, double x, double y, double radius, int keep_one_in,
+                 bool half = false) {
+  std::vector<Eigen::Index> rows;
+  int k = 0;
+  for (Eigen::Index i = 0; i < points.rows(); ++i) {
+    const bool on_object = points(i, 2) > 0.002 && std::hypot(points(i, 0) - x, points(i, 1) - y) < radius;
+    if (on_object && (half ? points(i, 0) > x - 0.002 : k++ % keep_one_in != 0)) continue;
+    rows.push_back(i);
+  }
+  io::Points3 out(static_cast<Eigen::Index>(rows.size()), 3);
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    out.row(static_cast<Eigen::Index>(r)) = points.row(rows[r]);
+  return out;
+}
+
+double WorstSigma(const io::SceneObject& o) {
+  return std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(o.uncertainty->covariance_xy)
+                       .eigenvalues()
+                       .maxCoeff());
+}
+
+TEST(PoseUncertainty, EveryDetectionStatesItAndTheTruthLiesWithin) {
+  const io::Scene truth = FixedScene();
+  const io::Scene detected = Perceive(Render(truth, 7));
+  ASSERT_EQ(detected.objects.size(), truth.objects.size());
+  for (const io::SceneObject& t : truth.objects) {
+    const io::SceneObject& d = Nearest(detected, t.position.x(), t.position.y());
+    ASSERT_TRUE(d.uncertainty.has_value()) << d.id;
+    const io::PoseUncertainty& u = *d.uncertainty;
+    EXPECT_GT(u.covariance_xy.determinant(), 0.0) << d.id;
+    EXPECT_LT((d.position - t.position).head<2>().norm(), u.bound_xy) << d.id;
+    EXPECT_LT(u.bound_xy, 0.002) << d.id;  // a clear view: well within the capture range
+    const bool stand = ReferenceCell().catalogue.Get(t.kind).IsStand();
+    EXPECT_EQ(u.bound_yaw > 0.0, stand) << d.id;
+    EXPECT_EQ(u.yaw_variance > 0.0, stand) << d.id;
+  }
+}
+
+TEST(PoseUncertainty, CovarianceGrowsWhenPointsAreRemoved) {
+  const io::Scene truth = FixedScene();
+  const io::Points3 all = FramePoints(Render(truth, 5));
+  io::Scene full, thinned;
+  ASSERT_TRUE(RunPerception(PerceptionOptions{}, ReferenceCell(), all, &full).IsSuccess());
+  // One point in four of fuse1 and of stand1 kept.
+  const io::Points3 fewer = Thin(Thin(all, 0.10, 0.30, 0.012, 4), 0.25, -0.10, 0.09, 4);
+  ASSERT_TRUE(RunPerception(PerceptionOptions{}, ReferenceCell(), fewer, &thinned).IsSuccess());
+  for (const auto& [x, y] : {std::pair{0.10, 0.30}, {0.25, -0.10}}) {
+    const io::SceneObject& a = Nearest(full, x, y);
+    const io::SceneObject& b = Nearest(thinned, x, y);
+    ASSERT_EQ(a.kind, b.kind);
+    // A quarter of the points: about twice the sigma.
+    EXPECT_GT(WorstSigma(b), 1.5 * WorstSigma(a)) << a.id;
+    EXPECT_GT(b.uncertainty->bound_xy, a.uncertainty->bound_xy) << a.id;
+    if (a.uncertainty->bound_yaw > 0.0) {
+      EXPECT_GT(b.uncertainty->yaw_variance, 2.0 * a.uncertainty->yaw_variance) << a.id;
+    }
+  }
+}
+
+TEST(PoseUncertainty, AFuseSeenInPartIsUncertain) {
+  const io::Scene truth = FixedScene();
+  const io::Points3 all = FramePoints(Render(truth, 5));
+  io::Scene shadowed;
+  std::vector<Detection> details;
+  // fuse1's far half unseen (a shadow or an occluder): its top disc's mean is pulled to the
+  // half in view, which the point count alone does not show.
+  ASSERT_TRUE(RunPerception(PerceptionOptions{}, ReferenceCell(),
+                            Thin(all, 0.10, 0.30, 0.012, 1, /*half=*/true), &shadowed, &details)
+                  .IsSuccess());
+  const io::SceneObject& d = Nearest(shadowed, 0.10, 0.30);
+  ASSERT_EQ(d.kind, "fuse-14x51");
+  for (const Detection& det : details) {
+    if (det.object.id == d.id) EXPECT_LT(det.top_share, 0.7);
+  }
+  EXPECT_GT(d.uncertainty->bound_xy, 0.002);
+  EXPECT_GT(d.uncertainty->bound_xy, (d.position - truth.objects[2].position).norm());
+}
+
+TEST(FuseDepthFrames, AveragesPerPixelAndKeepsEdgesOnOneSurface) {
+  cv::Mat a(1, 3, CV_32FC1), b(1, 3, CV_32FC1), c(1, 3, CV_32FC1);
+  a.at<float>(0) = 1.000f, b.at<float>(0) = 1.002f, c.at<float>(0) = 1.004f;
+  // An edge pixel: two frames see the near surface, one the far one.
+  a.at<float>(1) = 0.900f, b.at<float>(1) = 0.901f, c.at<float>(1) = 0.950f;
+  // Data in one frame of three: too little.
+  a.at<float>(2) = 0.8f, b.at<float>(2) = 0.0f, c.at<float>(2) = 0.0f;
+  const cv::Mat f = FuseDepthFrames({a, b, c});
+  EXPECT_NEAR(f.at<float>(0), 1.002f, 1e-6);
+  EXPECT_NEAR(f.at<float>(1), 0.9005f, 1e-6);
+  EXPECT_EQ(f.at<float>(2), 0.0f);
+  EXPECT_THROW(FuseDepthFrames({a, cv::Mat(2, 3, CV_32FC1)}), Error);
+}
+
+TEST(FuseDepthFrames, SeveralFramesGiveTighterStandPoses) {
+  const io::Scene truth = FixedScene();
+  io::Frame one = Render(truth, 11);
+  io::Frame five = one;
+  for (std::uint64_t k = 1; k < 5; ++k) five.more_depths.push_back(Render(truth, 11 + 100 * k).depth);
+  const io::Scene a = Perceive(one), b = Perceive(five);
+  for (const auto& [x, y] : {std::pair{0.25, -0.10}, {0.00, 0.10}}) {
+    const io::SceneObject& s1 = Nearest(a, x, y);
+    const io::SceneObject& s5 = Nearest(b, x, y);
+    EXPECT_LT(WorstSigma(s5), 0.7 * WorstSigma(s1)) << s1.id;
+    EXPECT_LT(s5.uncertainty->yaw_variance, 0.5 * s1.uncertainty->yaw_variance) << s1.id;
+  }
+}
+
 TEST(Perceive, PointsThatShowNoTrayAreAnError) {
   io::Scene unused;
   EXPECT_THROW(RunPerception(PerceptionOptions{}, ReferenceCell(), io::Points3(0, 3), &unused),
@@ -272,6 +394,29 @@ TEST_F(PerceiveStage, FrameAndItsCloudGiveTheSameScene) {
   EXPECT_EQ(cmp.kind_correct, 6);
   // The stage does not overwrite unless told to.
   EXPECT_THAT(ErrorOf(o), HasSubstr("already exists"));
+}
+
+TEST_F(PerceiveStage, RenderedFramesAreFusedAndTheSceneStatesUncertainties) {
+  io::WriteScene((dir_ / "truth.json").string(), FixedScene());
+  hw::RenderStageOptions r;
+  r.scene_path = (dir_ / "truth.json").string();
+  r.out_dir = (dir_ / "three").string();
+  r.frames = 3;
+  hw::RunRenderStage(r);
+  EXPECT_TRUE(fs::exists(dir_ / "three" / "depth_3.png"));
+  PerceiveStageOptions o = Options();
+  o.frame_dir = r.out_dir;
+  const PerceptionSummary s = RunPerceiveStage(o);
+  EXPECT_EQ(s.frames, 3);
+  EXPECT_EQ(s.objects, 6);
+  EXPECT_THAT(s.BriefReport(), HasSubstr("3 frames fused"));
+  for (const io::SceneObject& d : io::ReadScene(o.out_path, ReferenceCell().catalogue).objects) {
+    EXPECT_TRUE(d.uncertainty.has_value()) << d.id;
+  }
+  r.frames = 0;
+  std::string error;
+  EXPECT_FALSE(r.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("frames"));
 }
 
 TEST_F(PerceiveStage, CorruptOrMismatchedInputsFailClearly) {

@@ -44,6 +44,15 @@ TEST(PlanBench, WritesResultsForEveryPlannerThatRan) {
   EXPECT_NE(s.runs[1].note.find("detected"), std::string::npos) << s.runs[1].note;
   EXPECT_EQ(j["runs"].size(), 3u);
   EXPECT_TRUE(j["aggregates"]["structured"].contains("engineered"));
+  // Issue 21's columns: frames fused, perception time, unsafe programs, refusals.
+  EXPECT_EQ(j["frames"], 5);
+  const nlohmann::json& e = j["aggregates"]["structured"]["engineered"];
+  EXPECT_EQ(e["frames_max"], 5);
+  EXPECT_GT(e["perception_cpu_ms_per_frame_median"].get<double>(), 0.0);
+  EXPECT_TRUE(e.contains("unsafe"));
+  EXPECT_TRUE(e.contains("refused_parts"));
+  EXPECT_TRUE(e.contains("refused_holes"));
+  EXPECT_EQ(j["runs"][1]["frames"], 5);
   EXPECT_TRUE(std::filesystem::exists(out / "results.md"));
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "makespan_structured.png"));
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "ratio.png"));
@@ -109,6 +118,10 @@ TEST(PlanBench, OptionsAreValidated) {
   o.detection_margin = -0.001;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("detection_margin"), std::string::npos);
+  o.detection_margin = 0.003;
+  o.frames = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("frames"), std::string::npos);
 }
 
 }  // namespace

@@ -1,0 +1,85 @@
+#include "plan/uncertainty_screen.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+namespace bodyspace::plan {
+
+namespace {
+
+std::string Mm(double m) {
+  std::ostringstream s;
+  s.precision(m < 0.00995 ? 2 : 3);
+  s << 1e3 * m;
+  return s.str();
+}
+
+}  // namespace
+
+void UncertaintyScreen::ApplyTo(AssemblyProblem* problem) const {
+  for (const UnplacedPart& p : refused_parts) problem->refused_parts.insert(p.part);
+  for (const UnplacedPart& h : refused_holes) problem->refused_holes.insert(h.part);
+}
+
+UncertaintyScreen ScreenUncertainty(const io::Catalogue& catalogue, const io::Scene& scene,
+                                    const hw::WorldOptions& world) {
+  UncertaintyScreen out;
+  for (const io::SceneObject& o : scene.objects) {
+    if (!o.uncertainty) continue;
+    const io::ObjectKind& kind = catalogue.Get(o.kind);
+    const io::PoseUncertainty& u = *o.uncertainty;
+    if (!kind.IsStand()) {
+      // The fingers centre a part they close on within the capture range: a part off by more
+      // is missed or knocked over.
+      if (u.bound_xy > world.grasp_position_tolerance) {
+        out.refused_parts.push_back(
+            {o.id, "pose uncertain: " + Mm(u.bound_xy) + " mm at 99 %, capture range " +
+                       Mm(world.grasp_position_tolerance) + " mm; look again"});
+      }
+      continue;
+    }
+    std::vector<io::HoleSpec> sorted = kind.holes;
+    std::sort(sorted.begin(), sorted.end(),
+              [](const io::HoleSpec& a, const io::HoleSpec& b) { return a.local_x < b.local_x; });
+    const std::vector<io::HoleInWorld> holes = io::HolesOf(o, kind);
+    for (std::size_t h = 0; h < holes.size(); ++h) {
+      if (holes[h].filled) continue;
+      const double offset = std::abs(sorted[h].local_x);
+      const double bound = u.BoundAt(offset);
+      if (bound <= world.insertion_tolerance) continue;
+      std::ostringstream why;
+      why.precision(2);
+      why << "pose uncertain: " << Mm(bound) << " mm at 99 % (" << o.id << " " << Mm(u.bound_xy)
+          << " mm, yaw " << std::fixed << u.bound_yaw * 180.0 / M_PI << " deg at "
+          << std::setprecision(0) << 1e3 * offset << " mm), insertion play "
+          << Mm(world.insertion_tolerance) << " mm; look again";
+      out.refused_holes.push_back({holes[h].name, why.str()});
+    }
+  }
+  return out;
+}
+
+void SetDetectionMargins(const io::Catalogue& catalogue, const io::Scene& scene, double fallback,
+                         hw::SimOptions* sim) {
+  bool detected = false;
+  for (const io::SceneObject& o : scene.objects) detected = detected || o.confidence.has_value();
+  if (!detected) return;
+  for (const io::SceneObject& o : scene.objects) {
+    double margin = fallback;
+    if (o.uncertainty) {
+      const io::ObjectKind& kind = catalogue.Get(o.kind);
+      // A box's farthest point from its centre is a corner of its footprint.
+      const double reach =
+          kind.IsStand() || kind.shape == io::ShapeKind::kBox
+              ? std::hypot(0.5 * kind.length, 0.5 * kind.width)
+              : 0.0;
+      margin = o.uncertainty->BoundAt(reach);
+    }
+    double& m = sim->object_margins[o.id];
+    m = std::max(m, margin);
+  }
+}
+
+}  // namespace bodyspace::plan
