@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
         app.add_option("--out", o.out_dir, "frame directory to write")->required();
         app.add_option("--seed", o.render.seed, "seed of the sensor noise")->capture_default_str();
         app.add_option("--frames", o.frames,
-                       "depth frames of the view, each with its own noise (seed, seed + 1, ...)")
+                       "depth frames of the view, each with its own noise (fused by perceive)")
             ->capture_default_str();
         app.add_option("--noise", noise, "depth noise: kinect | none (exact depth)")
             ->capture_default_str();

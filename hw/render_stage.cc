@@ -47,7 +47,7 @@ RenderSummary RunRenderStage(const RenderStageOptions& options) {
   if (!summary.IsSuccess()) throw Error(summary.BriefReport());
   for (int k = 2; k <= options.frames; ++k) {
     RenderOptions more = options.render;
-    more.seed = options.render.seed + static_cast<std::uint64_t>(k - 1);
+    more.seed = FrameSeed(options.render.seed, k);
     io::Frame next;
     const RenderSummary s = RenderScene(more, options.meshes, cell, scene, arms, &next);
     if (!s.IsSuccess()) throw Error(s.BriefReport());

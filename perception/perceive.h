@@ -31,8 +31,8 @@ struct UncertaintyOptions {
   double low_noise_sigma = 0.00097;   // m
   double high_noise_sigma = 0.00192;  // m
   double cylinder_scale_low = 0.75, cylinder_scale_high = 1.25;
-  double box_scale_low = 0.95, box_scale_high = 1.5;
-  double yaw_scale_low = 1.7, yaw_scale_high = 1.95;
+  double box_scale_low = 1.15, box_scale_high = 1.5;
+  double yaw_scale_low = 1.7, yaw_scale_high = 2.1;
   // Floors on the sigmas for what the fit cannot see (the model's spacing, the plane's tilt).
   double min_sigma_xy = 0.0001;   // m
   double min_sigma_yaw = 0.0002;  // rad

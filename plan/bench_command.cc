@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         plan->add_option("--detection-margin", o.detection_margin,
                          "m added to the simulator's object margins when verifying on a "
-                         "detected scene")
+                         "detected scene, for objects without their own pose bound")
             ->capture_default_str();
         plan->add_option("--frames", o.frames,
                          "detected scenes: depth frames rendered per layout and fused")

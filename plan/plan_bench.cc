@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "hw/render.h"
+#include "hw/render_stage.h"
 #include "hw/scene_matching.h"
 #include "hw/sim.h"
 #include "io/atomic_file.h"
@@ -322,7 +323,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         // Further frames of the same view, each with its own noise (as `render --frames`).
         for (int f = 2; f <= options.frames && rs.IsSuccess(); ++f) {
           hw::RenderOptions more = render;
-          more.seed = seed + 1000000ull * static_cast<std::uint64_t>(f - 1);
+          more.seed = hw::FrameSeed(seed, f);
           io::Frame next;
           rs = hw::RenderScene(more, hw::SceneMeshOptions{}, cell.description(), truth, {}, &next);
           frame.more_depths.push_back(next.depth);

@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--detection-margin", o.detection_margin,
                        "m added to the simulator's object margins when verifying on a detected "
-                       "scene (the camera's pose error)")
+                       "scene, for objects without their own pose bound (older scene files)")
             ->capture_default_str();
         app.add_flag("--serial", serial, "one arm at a time from the start");
         app.add_flag("--no-figures", no_figures, "do not write the PNG figures");
@@ -60,6 +60,9 @@ int main(int argc, char** argv) {
           std::cout << (verbose ? v.plan.FullReport() : v.BriefReport() + "\n");
           for (const auto& u : v.plan.unplaced) {
             std::cout << "  not done: " << u.part << ": " << u.reason << "\n";
+          }
+          for (const auto& h : v.refused_holes) {
+            std::cout << "  not filled: " << h.part << ": " << h.reason << "\n";
           }
           if (!v.verified) {
             std::cerr << "bodyspace plan: no program passed the cell simulator: "

@@ -168,7 +168,9 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
   m.metrics = {{"status", ToString(v.plan.status)},      {"insertions", v.plan.insertions},
                {"relocations", v.plan.relocations},      {"waits", v.plan.waits},
                {"makespan_s", v.plan.makespan},          {"unplaced", v.plan.unplaced.size()},
-               {"planning_time_s", v.plan.planning_time}};
+               {"planning_time_s", v.plan.planning_time},
+               {"refused_parts", v.refused_parts.size()},
+               {"refused_holes", v.refused_holes.size()}};
   writer.Commit();
   return v;
 }

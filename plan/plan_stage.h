@@ -22,10 +22,13 @@ struct PlanStageOptions {
   bool overwrite = false;
   bool figures = true;
   bool robot_programs = true;  // VAL3 and ROS files
-  // m added to the simulator's object margins (arm and held part to static objects) when the
-  // scene is a detected one (its objects carry a confidence): the program is verified against
-  // what the camera saw, and must still pass where the objects really are. Perception's
-  // pose errors: fuses about 2 mm at the 99th percentile, stands and holes under 0.5 mm.
+  // When the scene is a detected one (its objects carry a confidence) the program is verified
+  // against what the camera saw and must still pass where the objects really are: the
+  // simulator's object margins (arm and held part to static objects) grow by each object's own
+  // 99 % pose bound (io::PoseUncertainty; a stand's at its farthest corner), or by this many
+  // metres for an object without one (scenes from before perception stated bounds). Parts and
+  // holes whose bound exceeds the capture range or the insertion play are refused
+  // (ScreenUncertainty, in the report's refused_for_uncertainty).
   double detection_margin = 0.003;
   VerifiedPlanningOptions planning;
   // kLearnt: every arm's MODELS_DIR/<arm>/reward instead of the paper's formula (neural only).

@@ -29,6 +29,7 @@
 #include "datasets/scene_generator.h"
 #include "hw/cell.h"
 #include "hw/render.h"
+#include "hw/render_stage.h"
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/frame_format.h"
@@ -350,7 +351,7 @@ int main(int argc, char** argv) {
         if (!rs.IsSuccess()) throw Error(rs.BriefReport());
         for (int f = 2; f <= frames; ++f) {
           hw::RenderOptions more = render;
-          more.seed = seed + 1000000ull * static_cast<std::uint64_t>(f - 1);
+          more.seed = hw::FrameSeed(seed, f);
           io::Frame next;
           const hw::RenderSummary ms =
               hw::RenderScene(more, hw::SceneMeshOptions{}, desc, truth, {}, &next);

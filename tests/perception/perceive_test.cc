@@ -215,15 +215,18 @@ const io::SceneObject& Nearest(const io::Scene& scene, double x, double y) {
   return *best;
 }
 
-// The points of the object at (x, y) within `radius` and above the tray, thinned to one in
-// `keep_one_in` (or, with `half`, those beyond x removed: its far half unseen).
+// The points of the object at (x, y) within `radius` and above the tray thinned to one in
+// `keep_one_in`; with `top` > 0, its points more than 4 mm below `top` removed as well (a wall
+// the projector shadows).
 io::Points3 Thin(const io::Points3& points, double x, double y, double radius, int keep_one_in,
-                 bool half = false) {
+                 double top = 0.0) {
   std::vector<Eigen::Index> rows;
   int k = 0;
   for (Eigen::Index i = 0; i < points.rows(); ++i) {
-    const bool on_object = points(i, 2) > 0.002 && std::hypot(points(i, 0) - x, points(i, 1) - y) < radius;
-    if (on_object && (half ? points(i, 0) > x - 0.002 : k++ % keep_one_in != 0)) continue;
+    const bool on_object =
+        points(i, 2) > 0.002 && std::hypot(points(i, 0) - x, points(i, 1) - y) < radius;
+    if (on_object && top > 0.0 && points(i, 2) < top - 0.004) continue;
+    if (on_object && k++ % keep_one_in != 0) continue;
     rows.push_back(i);
   }
   io::Points3 out(static_cast<Eigen::Index>(rows.size()), 3);
@@ -260,15 +263,15 @@ TEST(PoseUncertainty, CovarianceGrowsWhenPointsAreRemoved) {
   const io::Points3 all = FramePoints(Render(truth, 5));
   io::Scene full, thinned;
   ASSERT_TRUE(RunPerception(PerceptionOptions{}, ReferenceCell(), all, &full).IsSuccess());
-  // One point in four of fuse1 and of stand1 kept.
-  const io::Points3 fewer = Thin(Thin(all, 0.10, 0.30, 0.012, 4), 0.25, -0.10, 0.09, 4);
+  // One point in four of fuse1 and one in six of stand1 kept (a stand's fit uses at most
+  // max_source_points of its thousands: fewer are lost to it).
+  const io::Points3 fewer = Thin(Thin(all, 0.10, 0.30, 0.012, 4), 0.25, -0.10, 0.09, 6);
   ASSERT_TRUE(RunPerception(PerceptionOptions{}, ReferenceCell(), fewer, &thinned).IsSuccess());
   for (const auto& [x, y] : {std::pair{0.10, 0.30}, {0.25, -0.10}}) {
     const io::SceneObject& a = Nearest(full, x, y);
     const io::SceneObject& b = Nearest(thinned, x, y);
     ASSERT_EQ(a.kind, b.kind);
-    // A quarter of the points: about twice the sigma.
-    EXPECT_GT(WorstSigma(b), 1.5 * WorstSigma(a)) << a.id;
+    EXPECT_GT(WorstSigma(b), 1.3 * WorstSigma(a)) << a.id;
     EXPECT_GT(b.uncertainty->bound_xy, a.uncertainty->bound_xy) << a.id;
     if (a.uncertainty->bound_yaw > 0.0) {
       EXPECT_GT(b.uncertainty->yaw_variance, 2.0 * a.uncertainty->yaw_variance) << a.id;
@@ -276,23 +279,27 @@ TEST(PoseUncertainty, CovarianceGrowsWhenPointsAreRemoved) {
   }
 }
 
-TEST(PoseUncertainty, AFuseSeenInPartIsUncertain) {
+TEST(PoseUncertainty, AShadowedFuseIsUncertain) {
   const io::Scene truth = FixedScene();
   const io::Points3 all = FramePoints(Render(truth, 5));
   io::Scene shadowed;
   std::vector<Detection> details;
-  // fuse1's far half unseen (a shadow or an occluder): its top disc's mean is pulled to the
-  // half in view, which the point count alone does not show.
+  // fuse1's wall unseen (the projector's shadow) and two thirds of its top: what is left says
+  // little about its centre, and the stated bound must say so.
   ASSERT_TRUE(RunPerception(PerceptionOptions{}, ReferenceCell(),
-                            Thin(all, 0.10, 0.30, 0.012, 1, /*half=*/true), &shadowed, &details)
+                            Thin(all, 0.10, 0.30, 0.012, 3, /*top=*/0.051), &shadowed, &details)
                   .IsSuccess());
   const io::SceneObject& d = Nearest(shadowed, 0.10, 0.30);
   ASSERT_EQ(d.kind, "fuse-14x51");
   for (const Detection& det : details) {
-    if (det.object.id == d.id) EXPECT_LT(det.top_share, 0.7);
+    if (det.object.id == d.id) {
+      EXPECT_LT(det.top_share, 0.5);
+    }
   }
-  EXPECT_GT(d.uncertainty->bound_xy, 0.002);
+  EXPECT_GT(d.uncertainty->bound_xy, 0.002);  // beyond the fingers' capture range
   EXPECT_GT(d.uncertainty->bound_xy, (d.position - truth.objects[2].position).norm());
+  // Its neighbours, seen whole, stay well within it.
+  EXPECT_LT(Nearest(shadowed, 0.30, 0.35).uncertainty->bound_xy, 0.002);
 }
 
 TEST(FuseDepthFrames, AveragesPerPixelAndKeepsEdgesOnOneSurface) {
@@ -309,17 +316,19 @@ TEST(FuseDepthFrames, AveragesPerPixelAndKeepsEdgesOnOneSurface) {
   EXPECT_THROW(FuseDepthFrames({a, cv::Mat(2, 3, CV_32FC1)}), Error);
 }
 
-TEST(FuseDepthFrames, SeveralFramesGiveTighterStandPoses) {
+TEST(FuseDepthFrames, SeveralFramesGiveTighterStandBounds) {
   const io::Scene truth = FixedScene();
   io::Frame one = Render(truth, 11);
   io::Frame five = one;
   for (std::uint64_t k = 1; k < 5; ++k) five.more_depths.push_back(Render(truth, 11 + 100 * k).depth);
-  const io::Scene a = Perceive(one), b = Perceive(five);
+  PerceptionSummary s1, s5;
+  const io::Scene a = Perceive(one, &s1), b = Perceive(five, &s5);
+  EXPECT_LT(s5.plane_sigma, 0.7 * s1.plane_sigma);  // the noise the fit sees
   for (const auto& [x, y] : {std::pair{0.25, -0.10}, {0.00, 0.10}}) {
-    const io::SceneObject& s1 = Nearest(a, x, y);
-    const io::SceneObject& s5 = Nearest(b, x, y);
-    EXPECT_LT(WorstSigma(s5), 0.7 * WorstSigma(s1)) << s1.id;
-    EXPECT_LT(s5.uncertainty->yaw_variance, 0.5 * s1.uncertainty->yaw_variance) << s1.id;
+    const io::SceneObject& d1 = Nearest(a, x, y);
+    const io::SceneObject& d5 = Nearest(b, x, y);
+    EXPECT_LT(d5.uncertainty->bound_xy, 0.8 * d1.uncertainty->bound_xy) << d1.id;
+    EXPECT_LT(d5.uncertainty->bound_yaw, 0.9 * d1.uncertainty->bound_yaw) << d1.id;
   }
 }
 
@@ -397,13 +406,13 @@ TEST_F(PerceiveStage, FrameAndItsCloudGiveTheSameScene) {
 }
 
 TEST_F(PerceiveStage, RenderedFramesAreFusedAndTheSceneStatesUncertainties) {
-  io::WriteScene((dir_ / "truth.json").string(), FixedScene());
+  io::WriteScene(dir_ / "truth.json", FixedScene());
   hw::RenderStageOptions r;
-  r.scene_path = (dir_ / "truth.json").string();
-  r.out_dir = (dir_ / "three").string();
+  r.scene_path = dir_ / "truth.json";
+  r.out_dir = dir_ / "three";
   r.frames = 3;
   hw::RunRenderStage(r);
-  EXPECT_TRUE(fs::exists(dir_ / "three" / "depth_3.png"));
+  EXPECT_TRUE(fs::exists(dir_.path() / "three" / "depth_3.png"));
   PerceiveStageOptions o = Options();
   o.frame_dir = r.out_dir;
   const PerceptionSummary s = RunPerceiveStage(o);

@@ -86,8 +86,9 @@ TEST(UncertaintyScreen, MarginsAreEachDetectedObjectsOwnBound) {
   EXPECT_THAT(error, HasSubstr("object_margins[x]"));
 }
 
-// A fuse whose far half the camera does not see (a shadow, an occluder): perception says it is
-// uncertain and the planner refuses it with the reason, while its neighbour seen whole is kept.
+// A fuse the camera sees little of (its wall shadowed, most of its top missing): perception says
+// it is uncertain and the planner refuses it with the reason, while its neighbour seen whole is
+// kept.
 TEST(UncertaintyScreen, AShadowedFuseIsRefused) {
   io::Scene truth;
   truth.objects = {Object("fuse1", "fuse-14x51", 0.10, 0.30, 0.0),
@@ -99,11 +100,14 @@ TEST(UncertaintyScreen, AShadowedFuseIsRefused) {
   ASSERT_TRUE(
       hw::RenderScene(ro, hw::SceneMeshOptions{}, ReferenceCell(), truth, {}, &frame).IsSuccess());
   const io::Points3 all = perception::FramePoints(frame);
+  // fuse1's wall in the projector's shadow and two thirds of its top unseen.
   std::vector<Eigen::Index> rows;
+  int k = 0;
   for (Eigen::Index i = 0; i < all.rows(); ++i) {
-    const bool shadowed = all(i, 2) > 0.002 && all(i, 0) > 0.098 &&
-                          std::hypot(all(i, 0) - 0.10, all(i, 1) - 0.30) < 0.012;
-    if (!shadowed) rows.push_back(i);
+    const bool on_fuse1 =
+        all(i, 2) > 0.002 && std::hypot(all(i, 0) - 0.10, all(i, 1) - 0.30) < 0.012;
+    if (on_fuse1 && (all(i, 2) < 0.047 || k++ % 3 != 0)) continue;
+    rows.push_back(i);
   }
   io::Points3 seen_points(static_cast<Eigen::Index>(rows.size()), 3);
   for (std::size_t r = 0; r < rows.size(); ++r)
