@@ -154,7 +154,8 @@ bool SimOptions::IsValid(std::string* error) const {
   for (const auto& [id, margin] : object_margins) {
     if (!(margin >= 0.0 && margin <= 0.5)) {
       if (error != nullptr) {
-        *error = "object_margins[" + id + "] = " + std::to_string(margin) + ": must be in [0, 0.5] m";
+        *error =
+            "object_margins[" + id + "] = " + std::to_string(margin) + ": must be in [0, 0.5] m";
       }
       return false;
     }

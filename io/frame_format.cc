@@ -1,12 +1,11 @@
 #include "io/frame_format.h"
 
-#include <algorithm>
-
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <limits>
@@ -264,9 +263,9 @@ void ValidateFrame(const Frame& frame, const std::string& source) {
           "depth image size differs from the camera's");
   for (std::size_t k = 0; k < frame.more_depths.size(); ++k) {
     const cv::Mat& d = frame.more_depths[k];
-    Require(d.type() == CV_32FC1 && d.cols == w && d.rows == h, source,
-            FrameDepthFile(static_cast<int>(k) + 2) +
-                ": must be CV_32FC1 metres of the camera's size");
+    Require(
+        d.type() == CV_32FC1 && d.cols == w && d.rows == h, source,
+        FrameDepthFile(static_cast<int>(k) + 2) + ": must be CV_32FC1 metres of the camera's size");
   }
   Require(frame.color.type() == CV_8UC3, source, "colour image must be CV_8UC3");
   Require(frame.color.cols == w && frame.color.rows == h, source,
@@ -287,7 +286,8 @@ void WriteFrameFiles(const fs::path& dir, const Frame& frame) {
   for (std::size_t k = 0; k < frame.more_depths.size(); ++k) {
     const fs::path path = dir / FrameDepthFile(static_cast<int>(k) + 2);
     const auto more = EncodeDepthPng(frame.more_depths[k], path.string());
-    WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(more.data()), more.size()));
+    WriteFileAtomic(path,
+                    std::string_view(reinterpret_cast<const char*>(more.data()), more.size()));
   }
   const auto color = EncodeColorPng(frame.color, (dir / kFrameColorFile).string());
   WriteFileAtomic(dir / kFrameColorFile,
@@ -325,13 +325,13 @@ Frame ReadFrame(const fs::path& dir, const ReadFrameOptions& options) {
   int last = 1;
   for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.rfind("depth_", 0) != 0 || name.size() <= 10 ||
-        name.substr(name.size() - 4) != ".png")
+    if (name.rfind("depth_", 0) != 0 || name.size() <= 10 || name.substr(name.size() - 4) != ".png")
       continue;
     const std::string digits = name.substr(6, name.size() - 10);
-    Require(!digits.empty() && digits.size() < 4 &&
-                std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }),
-            e.path().string(), "a further depth frame must be named depth_<k>.png, k = 2..999");
+    Require(
+        !digits.empty() && digits.size() < 4 &&
+            std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }),
+        e.path().string(), "a further depth frame must be named depth_<k>.png, k = 2..999");
     const int k = std::stoi(digits);
     Require(k >= 2 && FrameDepthFile(k) == name, e.path().string(),
             "a further depth frame must be named depth_<k>.png, k = 2..999");

@@ -26,7 +26,8 @@ struct PoseUncertainty {
   double bound_yaw = 0.0;                                   // rad; 0 for cylinders
   // The bound (m) on a point `offset` metres from the object's centre (a hole of a stand, a
   // corner of its footprint): the centre's bound and what the yaw bound turns the point by, in
-  // quadrature (taken as independent; their plain sum would state up to 1.4 times the bound). Calibrated like the others (perception.md: holes).
+  // quadrature (taken as independent; their plain sum would state up to 1.4 times the bound).
+  // Calibrated like the others (perception.md: holes).
   double BoundAt(double offset) const { return std::hypot(bound_xy, offset * bound_yaw); }
 };
 
@@ -37,8 +38,8 @@ struct SceneObject {
   std::string kind;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   double yaw = 0.0;
-  std::vector<std::string> filled;   // stands: holes already holding a fuse ("stand1/h2")
-  std::optional<double> confidence;  // detected scenes only, in [0, 1]
+  std::vector<std::string> filled;             // stands: holes already holding a fuse ("stand1/h2")
+  std::optional<double> confidence;            // detected scenes only, in [0, 1]
   std::optional<PoseUncertainty> uncertainty;  // detected scenes only
 };
 
@@ -54,7 +55,7 @@ struct Scene {
 struct HoleInWorld {
   std::string name;
   std::string stand_id;
-  int index = 0;                                // 1-based
+  int index = 0;                                  // 1-based
   Eigen::Vector3d top = Eigen::Vector3d::Zero();  // centre of the hole's opening, m
   double depth = 0.0;
   double diameter = 0.0;

@@ -1,12 +1,11 @@
 #include "perception/perceive.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <sstream>
-
-#include <Eigen/Eigenvalues>
 
 #include "hw/camera_model.h"
 #include "io/error.h"
@@ -248,17 +247,15 @@ double TopShare(const io::ObjectKind& kind, const PoseRefinementOptions& pose,
 // The detection's io::PoseUncertainty in the world frame (the tray's yaw turns the covariance;
 // its tilt is a fraction of a degree) and the uncalibrated bounds for the bench.
 void StateUncertainty(const UncertaintyOptions& o, const PoseRefinementOptions& pose,
-                      const io::ObjectKind& kind, const PoseFit& fit,
-                      const io::Points3& pts, const std::vector<int>& indices,
-                      const Eigen::Vector3d& camera_in_tray, double focal, double tray_yaw,
-                      double noise_sigma, Detection* d) {
+                      const io::ObjectKind& kind, const PoseFit& fit, const io::Points3& pts,
+                      const std::vector<int>& indices, const Eigen::Vector3d& camera_in_tray,
+                      double focal, double tray_yaw, double noise_sigma, Detection* d) {
   constexpr double kXy99 = 3.0349;   // sqrt of chi^2 with 2 degrees of freedom at 0.99
   constexpr double kYaw99 = 2.5758;  // two-sided normal quantile at 0.99
   const bool cylinder = kind.shape == io::ShapeKind::kCylinder;
   io::PoseUncertainty u;
   if (cylinder) {
-    d->top_share =
-        TopShare(kind, pose, fit.pose.xy, pts, indices, camera_in_tray, focal);
+    d->top_share = TopShare(kind, pose, fit.pose.xy, pts, indices, camera_in_tray, focal);
   }
   if (!fit.uncertainty.valid) {
     u.covariance_xy = std::pow(o.unknown_bound_xy / kXy99, 2) * Eigen::Matrix2d::Identity();
@@ -278,19 +275,18 @@ void StateUncertainty(const UncertaintyOptions& o, const PoseRefinementOptions& 
   u.covariance_xy = rot * fit.uncertainty.covariance_xy * rot.transpose() +
                     o.min_sigma_xy * o.min_sigma_xy * Eigen::Matrix2d::Identity();
   u.covariance_xy = 0.5 * (u.covariance_xy + u.covariance_xy.transpose()).eval();
-  const double worst = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(u.covariance_xy,
-                                                                     Eigen::EigenvaluesOnly)
-                           .eigenvalues()
-                           .maxCoeff();
+  const double worst =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(u.covariance_xy, Eigen::EigenvaluesOnly)
+          .eigenvalues()
+          .maxCoeff();
   double bias = 0.0;
   if (cylinder && d->top_share < o.full_top_share) {
     bias = o.partial_top_bias * 0.5 * kind.diameter * (o.full_top_share - d->top_share) /
            o.full_top_share;
   }
   d->raw_bound_xy = kXy99 * std::sqrt(worst) + bias;
-  const double at = std::clamp((noise_sigma - o.low_noise_sigma) /
-                                  (o.high_noise_sigma - o.low_noise_sigma),
-                              0.0, 1.0);
+  const double at = std::clamp(
+      (noise_sigma - o.low_noise_sigma) / (o.high_noise_sigma - o.low_noise_sigma), 0.0, 1.0);
   auto scale = [at](double low, double high) { return low + at * (high - low); };
   u.bound_xy = (cylinder ? scale(o.cylinder_scale_low, o.cylinder_scale_high)
                          : scale(o.box_scale_low, o.box_scale_high)) *
@@ -540,8 +536,8 @@ PerceptionSummary Perceiver::Run(const io::Points3& world_points, io::Scene* sce
     } else {
       ++summary.parts;
     }
-    StateUncertainty(options_.uncertainty, options_.pose, kind, c->fit, pts, c->indices, camera_in_tray,
-                     cell_.camera.fx, tray_yaw, tray.plane.sigma, &d);
+    StateUncertainty(options_.uncertainty, options_.pose, kind, c->fit, pts, c->indices,
+                     camera_in_tray, cell_.camera.fx, tray_yaw, tray.plane.sigma, &d);
     d.points = static_cast<int>(c->indices.size());
     d.shape = c->shape;
     d.classification = c->classification;

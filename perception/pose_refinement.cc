@@ -1,13 +1,13 @@
 #include "perception/pose_refinement.h"
 
-#include <Eigen/LU>
+#include <pcl/common/transforms.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
-#include <pcl/common/transforms.h>
 #include <pcl/registration/icp.h>
 #include <pcl/registration/transformation_estimation_2D.h>
 #include <pcl/search/kdtree.h>
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -254,8 +254,8 @@ Eigen::Vector2d RefineCylinderCentre(const PoseRefinementOptions& options, doubl
       uncertainty->wall_points = wall;
       uncertainty->constraining_points = top + wall;
       uncertainty->residual_scale = std::sqrt(std::max(1.0, chi2 / dof));
-      uncertainty->covariance_xy = uncertainty->residual_scale * uncertainty->residual_scale *
-                                   normal.inverse();
+      uncertainty->covariance_xy =
+          uncertainty->residual_scale * uncertainty->residual_scale * normal.inverse();
     }
   }
   return c;
@@ -415,10 +415,12 @@ PoseFit PoseRefiner::Refine(const io::ObjectKind& kind, const io::Points3& point
       Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
       int used = 0;
       for (const auto& p : *source) {
-        const Eigen::Vector3f a = t.topLeftCorner<3, 3>() * p.getVector3fMap() + t.block<3, 1>(0, 3);
+        const Eigen::Vector3f a =
+            t.topLeftCorner<3, 3>() * p.getVector3fMap() + t.block<3, 1>(0, 3);
         pcl::PointXYZ ap(a.x(), a.y(), a.z());
         if (model.tree->nearestKSearch(ap, 1, k_index, k_d2) < 1 || k_d2[0] > limit2) continue;
-        const Eigen::Vector3d n = model.normals[static_cast<std::size_t>(k_index[0])].cast<double>();
+        const Eigen::Vector3d n =
+            model.normals[static_cast<std::size_t>(k_index[0])].cast<double>();
         const Eigen::Vector3d q =
             (*model.cloud)[static_cast<std::size_t>(k_index[0])].getVector3fMap().cast<double>();
         const Eigen::Vector3d ad = a.cast<double>();
@@ -431,7 +433,8 @@ PoseFit PoseRefiner::Refine(const io::ObjectKind& kind, const io::Points3& point
       if (used < 10 || lu.rank() < 3) break;
       const Eigen::Vector3d step = -lu.solve(gradient);
       Eigen::Matrix4f update = Eigen::Matrix4f::Identity();
-      const float cs = static_cast<float>(std::cos(step.z())), sn = static_cast<float>(std::sin(step.z()));
+      const float cs = static_cast<float>(std::cos(step.z())),
+                  sn = static_cast<float>(std::sin(step.z()));
       update(0, 0) = cs, update(0, 1) = -sn, update(1, 0) = sn, update(1, 1) = cs;
       update(0, 3) = static_cast<float>(step.x()), update(1, 3) = static_cast<float>(step.y());
       t = update * t;

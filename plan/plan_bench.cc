@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -70,6 +71,11 @@ std::string Fixed(double x, int digits = 2) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(digits) << x;
   return s.str();
+}
+
+// A share as "99.2 %", "-" when there is none.
+std::string Percent(const nlohmann::json& share) {
+  return share.is_number() ? Fixed(100.0 * share.get<double>(), 1) + " %" : std::string("-");
 }
 
 // A box plot: per group the box from the first to the third quartile, the median, whiskers to
@@ -162,7 +168,11 @@ nlohmann::json PlanBenchRun::ToJson() const {
           {"inserted_planning_on_truth",
            inserted_true >= 0 ? nlohmann::json(inserted_true) : nlohmann::json(nullptr)},
           {"frames", frames},
-          {"perception_cpu_s", perception_cpu}};
+          {"perception_cpu_s", perception_cpu},
+          {"objects_bounded", bounded},
+          {"objects_within_bound", within_bound},
+          {"holes_bounded", holes_bounded},
+          {"holes_within_bound", holes_within_bound}};
 }
 
 std::string PlanBenchSummary::BriefReport() const {
@@ -180,8 +190,9 @@ std::string PlanBenchSummary::FullReport() const {
     s << "| planner | completed / possible | inserted | makespan (s, median) | makespan / optimal "
          "(median) | waits (median) | relocations | busy share per arm (median) | min clearance "
          "(mm) | planning time (s, median) | verdict | unsafe | refused parts / holes | "
-         "inserted vs on the truth | frames | perception CPU per frame (ms, median / max) |\n";
-    s << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "inserted vs on the truth | frames | perception CPU per frame (ms, median / max) | "
+         "within the stated 99 % bound (objects / holes) |\n";
+    s << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const char* name : kStrategies) {
       if (!per.contains(name)) continue;
       const nlohmann::json& a = per[name];
@@ -205,7 +216,9 @@ std::string PlanBenchSummary::FullReport() const {
                 : std::string("-"))
         << " | " << a["frames_max"].get<int>() << " | "
         << Fixed(a["perception_cpu_ms_per_frame_median"].get<double>(), 0) << " / "
-        << Fixed(a["perception_cpu_ms_per_frame_max"].get<double>(), 0) << " |\n";
+        << Fixed(a["perception_cpu_ms_per_frame_max"].get<double>(), 0) << " | "
+        << Percent(a["objects_within_stated_bound"]) << " / "
+        << Percent(a["holes_within_stated_bound"]) << " |\n";
     }
     if (per.contains("floors")) {
       if (per.contains("neural") && per["neural"].contains("seeds_comparable_with_engineered")) {
@@ -347,6 +360,33 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         } else {
           const hw::SceneMatch match = hw::MatchToPlannedScene(truth, seen, cell.catalogue());
           judged = match.truth_as_planned;
+          // The stated bounds against the truth: the object's centre (and a stand's yaw), and
+          // every hole of a stand at its offset.
+          for (const io::SceneObject& d : seen.objects) {
+            const io::SceneObject* t = judged.Find(d.id);
+            if (t == nullptr || !d.uncertainty) continue;
+            const io::ObjectKind& k = cell.catalogue().Get(d.kind);
+            const io::PoseUncertainty& u = *d.uncertainty;
+            ++base.bounded;
+            double yaw_error = std::fmod(std::abs(d.yaw - t->yaw), M_PI);
+            yaw_error = std::min(yaw_error, M_PI - yaw_error);
+            base.within_bound += (d.position - t->position).head<2>().norm() <= u.bound_xy &&
+                                 (!k.IsStand() || yaw_error <= u.bound_yaw);
+            if (!k.IsStand()) continue;
+            std::vector<io::HoleSpec> sorted = k.holes;
+            std::sort(
+                sorted.begin(), sorted.end(),
+                [](const io::HoleSpec& a, const io::HoleSpec& b) { return a.local_x < b.local_x; });
+            const std::vector<io::HoleInWorld> seen_holes = io::HolesOf(d, k);
+            const std::vector<io::HoleInWorld> true_holes = io::HolesOf(*t, k);
+            for (std::size_t h = 0; h < seen_holes.size(); ++h) {
+              double err = std::numeric_limits<double>::infinity();
+              for (const io::HoleInWorld& th : true_holes)
+                err = std::min(err, (th.top - seen_holes[h].top).head<2>().norm());
+              ++base.holes_bounded;
+              base.holes_within_bound += err <= u.BoundAt(sorted[h].local_x);
+            }
+          }
           unseen += static_cast<int>(match.unseen.size());
           phantoms += static_cast<int>(match.phantoms.size());
           std::ostringstream n;
@@ -386,9 +426,9 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
             SetDetectionMargins(cell.catalogue(), seen, options.detection_margin, &on_seen.sim);
             SetDetectionMargins(cell.catalogue(), seen, options.detection_margin,
                                 &engineered_on_seen.sim);
-            const VerifiedPlan v =
-                strategy == "neural"   ? PlanAndVerify(*space, seen, on_seen)
-                : strategy == "learnt" ? PlanAndVerify(*learnt_space, seen, on_seen)
+            const VerifiedPlan v = strategy == "neural" ? PlanAndVerify(*space, seen, on_seen)
+                                   : strategy == "learnt"
+                                       ? PlanAndVerify(*learnt_space, seen, on_seen)
                                        : PlanAndVerifyEngineered(cell, seen, engineered_on_seen);
             FromPlan(v, &r);
             if (v.verified && perceiver) {
@@ -461,7 +501,8 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       std::vector<std::vector<double>> busy;
       int runs = 0, verified = 0, completed = 0, inserted = 0, relocations = 0;
       int unsafe = 0, refused_parts = 0, refused_holes = 0, inserted_true = 0,
-          inserted_compared = 0, max_frames = 0;
+          inserted_compared = 0, max_frames = 0, bounded = 0, within = 0, holes_bounded = 0,
+          holes_within = 0;
       std::vector<double> cpu_per_frame_ms;
       for (const PlanBenchRun& r : summary.runs) {
         if (r.kind != kname || r.strategy != name || !r.ran) continue;
@@ -470,6 +511,10 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         refused_parts += r.refused_parts;
         refused_holes += r.refused_holes;
         max_frames = std::max(max_frames, r.frames);
+        bounded += r.bounded;
+        within += r.within_bound;
+        holes_bounded += r.holes_bounded;
+        holes_within += r.holes_within_bound;
         if (r.frames > 0) cpu_per_frame_ms.push_back(1e3 * r.perception_cpu / r.frames);
         if (r.inserted_true >= 0) {
           inserted_true += r.inserted_true;
@@ -511,6 +556,13 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
           {"refused_parts", refused_parts},
           {"refused_holes", refused_holes},
           {"frames_max", max_frames},
+          {"objects_within_stated_bound",
+           bounded > 0 ? nlohmann::json(static_cast<double>(within) / bounded) : nlohmann::json()},
+          {"objects_bounded", bounded},
+          {"holes_within_stated_bound",
+           holes_bounded > 0 ? nlohmann::json(static_cast<double>(holes_within) / holes_bounded)
+                             : nlohmann::json()},
+          {"holes_bounded", holes_bounded},
           {"perception_cpu_ms_per_frame_median", Median(cpu_per_frame_ms)},
           {"perception_cpu_ms_per_frame_max",
            cpu_per_frame_ms.empty()
@@ -572,6 +624,10 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         floors["at_most_5_frames"] = n["frames_max"].get<int>() <= 5;
         floors["perception_150ms_cpu_per_frame"] =
             n["perception_cpu_ms_per_frame_max"].get<double>() <= 150.0;
+        floors["stated_bound_holds_for_99pct"] =
+            n["objects_within_stated_bound"].is_number()
+                ? nlohmann::json(n["objects_within_stated_bound"].get<double>() >= 0.99)
+                : nlohmann::json();
       }
       per["floors"] = floors;
       per["neural"]["seeds_completing_fewer_than_engineered"] = seeds_below("engineered");

@@ -69,12 +69,15 @@ struct PlanBenchRun {
   // true layout.
   bool emitted = false;
   bool unsafe = false;
-  int refused_parts = 0;   // not planned: pose too uncertain to grasp
-  int refused_holes = 0;   // not planned into: pose too uncertain to insert
-  int inserted_true = -1;  // neural on detected scenes: parts inserted planning on the truth
-  int frames = 0;          // depth frames perceived (0: planned on the truth)
+  int refused_parts = 0;        // not planned: pose too uncertain to grasp
+  int refused_holes = 0;        // not planned into: pose too uncertain to insert
+  int inserted_true = -1;       // neural on detected scenes: parts inserted planning on the truth
+  int frames = 0;               // depth frames perceived (0: planned on the truth)
   double perception_cpu = 0.0;  // s, fusion and perception of the layout, one thread
-  std::string verdict;    // the simulator's brief report, or why nothing ran
+  // Detected scenes: objects (and free holes) whose stated 99 % bound held the true pose, of
+  // those with a bound; the same for every strategy of a layout.
+  int bounded = 0, within_bound = 0, holes_bounded = 0, holes_within_bound = 0;
+  std::string verdict;  // the simulator's brief report, or why nothing ran
   std::string note;
   int parts = 0;
   int inserted = 0;   // parts in holes at the end (simulator)

@@ -165,11 +165,10 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
                         {"detection_margin_m", detected ? options.detection_margin : 0.0},
                         {"speed_override", speed_override},
                         {"approach_height_m", options.planning.planner.approach_height}};
-  m.metrics = {{"status", ToString(v.plan.status)},      {"insertions", v.plan.insertions},
-               {"relocations", v.plan.relocations},      {"waits", v.plan.waits},
-               {"makespan_s", v.plan.makespan},          {"unplaced", v.plan.unplaced.size()},
-               {"planning_time_s", v.plan.planning_time},
-               {"refused_parts", v.refused_parts.size()},
+  m.metrics = {{"status", ToString(v.plan.status)},       {"insertions", v.plan.insertions},
+               {"relocations", v.plan.relocations},       {"waits", v.plan.waits},
+               {"makespan_s", v.plan.makespan},           {"unplaced", v.plan.unplaced.size()},
+               {"planning_time_s", v.plan.planning_time}, {"refused_parts", v.refused_parts.size()},
                {"refused_holes", v.refused_holes.size()}};
   writer.Commit();
   return v;

@@ -42,8 +42,7 @@ VerifiedPlan VerifyByReplanning(const hw::Cell& cell, const io::Scene& scene,
   VerifiedPlan out;
   AssemblyProblem problem;
   problem.scene = scene;
-  const UncertaintyScreen screen =
-      ScreenUncertainty(cell.catalogue(), scene, sim_options.world);
+  const UncertaintyScreen screen = ScreenUncertainty(cell.catalogue(), scene, sim_options.world);
   screen.ApplyTo(&problem);
   out.refused_parts = screen.refused_parts;
   out.refused_holes = screen.refused_holes;

@@ -59,8 +59,8 @@ double Quantile(std::vector<double> v, double q) {
 // The share of ratios (error over bound) at most 1.
 double Covered(const std::vector<double>& ratios) {
   if (ratios.empty()) return std::nan("");
-  return static_cast<double>(std::count_if(ratios.begin(), ratios.end(),
-                                           [](double r) { return r <= 1.0; })) /
+  return static_cast<double>(
+             std::count_if(ratios.begin(), ratios.end(), [](double r) { return r <= 1.0; })) /
          static_cast<double>(ratios.size());
 }
 
@@ -97,7 +97,7 @@ struct Tally {
   nlohmann::json failures = nlohmann::json::array();    // misses, false positives, wrong kinds
   std::vector<double> wall_ms_10, cpu_ms_10;            // scenes of at least 10 objects
   std::vector<double> plane_sigma_mm;
-  std::vector<double> cpu_ms_per_frame;                 // scene CPU (fusion included) / frames
+  std::vector<double> cpu_ms_per_frame;  // scene CPU (fusion included) / frames
   // Calibration: error over the stated bound (covered when <= 1) and over the uncalibrated one
   // (its p99 is the scale that would hold 99 %), per class.
   std::vector<double> fuse_ratio, fuse_raw_ratio, stand_ratio, stand_raw_ratio, yaw_ratio,
@@ -411,8 +411,9 @@ int main(int argc, char** argv) {
           tally.end_hole_bound_mm.push_back(1e3 * u.BoundAt(end));
           const std::vector<io::HoleInWorld> seen = io::HolesOf(det.object, kind);
           std::vector<io::HoleSpec> sorted = kind.holes;
-          std::sort(sorted.begin(), sorted.end(),
-                    [](const io::HoleSpec& a, const io::HoleSpec& b) { return a.local_x < b.local_x; });
+          std::sort(sorted.begin(), sorted.end(), [](const io::HoleSpec& a, const io::HoleSpec& b) {
+            return a.local_x < b.local_x;
+          });
           const std::vector<io::HoleInWorld> real = io::HolesOf(t, kind);
           for (std::size_t h = 0; h < real.size(); ++h) {
             const io::HoleInWorld* nearest = nullptr;

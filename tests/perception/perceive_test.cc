@@ -320,7 +320,8 @@ TEST(FuseDepthFrames, SeveralFramesGiveTighterStandBounds) {
   const io::Scene truth = FixedScene();
   io::Frame one = Render(truth, 11);
   io::Frame five = one;
-  for (std::uint64_t k = 1; k < 5; ++k) five.more_depths.push_back(Render(truth, 11 + 100 * k).depth);
+  for (std::uint64_t k = 1; k < 5; ++k)
+    five.more_depths.push_back(Render(truth, 11 + 100 * k).depth);
   PerceptionSummary s1, s5;
   const io::Scene a = Perceive(one, &s1), b = Perceive(five, &s5);
   EXPECT_LT(s5.plane_sigma, 0.7 * s1.plane_sigma);  // the noise the fit sees
