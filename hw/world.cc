@@ -60,18 +60,6 @@ Eigen::Vector3d InsertionPointOf(const io::HoleInWorld& hole, const io::ObjectKi
          Eigen::Vector3d(0, 0, -hole.depth + part_kind.height - part_kind.grasp_below_top);
 }
 
-double WorldOptions::GraspTolerance(const std::string& part) const {
-  const auto it = pose_bounds.find(part);
-  return it == pose_bounds.end() ? grasp_position_tolerance
-                                 : std::max(0.0, grasp_position_tolerance - it->second);
-}
-
-double WorldOptions::InsertionTolerance(const std::string& hole) const {
-  const auto it = pose_bounds.find(hole);
-  return it == pose_bounds.end() ? insertion_tolerance
-                                 : std::max(0.0, insertion_tolerance - it->second);
-}
-
 bool WorldOptions::IsValid(std::string* error) const {
   auto check = [&](double v, double lo, double hi, const char* name, const char* unit) {
     if (v >= lo && v <= hi) return true;
@@ -82,12 +70,6 @@ bool WorldOptions::IsValid(std::string* error) const {
     }
     return false;
   };
-  for (const auto& [name, bound] : pose_bounds) {
-    if (!(bound >= 0.0 && bound <= 1.0)) {
-      if (error != nullptr) *error = "pose_bounds[" + name + "]: must be in [0, 1] m";
-      return false;
-    }
-  }
   return check(grasp_position_tolerance, 0.0, 0.05, "grasp_position_tolerance", "m") &&
          check(grasp_axis_tolerance, 0.0, M_PI / 4, "grasp_axis_tolerance", "rad") &&
          check(insertion_tolerance, 0.0, 0.02, "insertion_tolerance", "m") &&
@@ -163,11 +145,10 @@ WorldAction World::Grasp(int arm, const std::string& object_id,
   const Eigen::Vector3d grasp_point =
       o.world_from_object * Eigen::Vector3d(0, 0, o.kind.height - o.kind.grasp_below_top);
   const double miss = (world_from_tcp.translation() - grasp_point).norm();
-  const double grasp_tolerance = options_.GraspTolerance(object_id);
-  if (miss > grasp_tolerance) {
+  if (miss > options_.grasp_position_tolerance) {
     return Failure("TCP " + Mm(miss) + " from " + object_id + "'s grasp point (tolerance " +
-                       Mm(grasp_tolerance) + ")",
-                   miss, grasp_tolerance);
+                       Mm(options_.grasp_position_tolerance) + ")",
+                   miss, options_.grasp_position_tolerance);
   }
   const double tilt = AngleFrom(world_from_tcp.linear().col(2), -Eigen::Vector3d::UnitZ());
   if (tilt > options_.grasp_axis_tolerance) {
@@ -232,11 +213,10 @@ WorldAction World::Release(int arm, const std::string& object_id, const std::str
                                                            : " by " + objects_[hole.part].id));
     }
     const double offset = AxisOffset(part, hole);
-    const double insertion_tolerance = options_.InsertionTolerance(hole_name);
-    if (offset > insertion_tolerance) {
+    if (offset > options_.insertion_tolerance) {
       return Failure(object_id + "'s axis is " + Mm(offset) + " from " + hole_name +
-                         "'s axis (tolerance " + Mm(insertion_tolerance) + ")",
-                     offset, insertion_tolerance);
+                         "'s axis (tolerance " + Mm(options_.insertion_tolerance) + ")",
+                     offset, options_.insertion_tolerance);
     }
     const double floor_z = hole.hole.top.z() - hole.hole.depth;
     const double height = part.Bottom().z() - floor_z;
@@ -338,7 +318,7 @@ double World::PartToObject(int part, int object) const {
   // Touching a stand: fine if the part is going into one of its free holes.
   for (const WorldHole& h : holes_) {
     if (h.stand != object || h.part >= 0 || o.kind.accepts != p.kind.name) continue;
-    if (AxisOffset(p, h) > options_.InsertionTolerance(h.hole.name)) continue;
+    if (AxisOffset(p, h) > options_.insertion_tolerance) continue;
     const double floor_z = h.hole.top.z() - h.hole.depth;
     const double lowest = std::min(p.Bottom().z(), p.Top().z());
     if (lowest < floor_z - options_.contact_tolerance)

@@ -3,7 +3,6 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,15 +46,7 @@ struct WorldOptions {
   // capture range (grasp_position_tolerance) centres it on the gripper axis, at the height
   // where they closed. Flat fingers (false) keep the part where it was relative to the TCP.
   bool centring_fingers = true;
-  // m by part id (the grasp) or hole name (the insertion): how far the object may really be
-  // from where the scene puts it (a detected pose's 99 % bound). The part must be grasped, and
-  // released into the hole, this much within the tolerance, so that it would still be where
-  // the object really is.
-  std::map<std::string, double> pose_bounds;
 
-  // The tolerances left for a part's grasp and a hole's insertion after their pose bounds.
-  double GraspTolerance(const std::string& part) const;
-  double InsertionTolerance(const std::string& hole) const;
   bool IsValid(std::string* error) const;
 };
 

@@ -78,21 +78,6 @@ void SetDetectionMargins(const io::Catalogue& catalogue, const io::Scene& scene,
     }
     double& m = sim->object_margins[o.id];
     m = std::max(m, margin);
-    // A grasp and an insertion must leave room for the bound inside their tolerances.
-    if (!o.uncertainty) continue;
-    const io::ObjectKind& kind = catalogue.Get(o.kind);
-    if (!kind.IsStand()) {
-      sim->world.pose_bounds[o.id] = std::min(1.0, o.uncertainty->bound_xy);
-      continue;
-    }
-    std::vector<io::HoleSpec> sorted = kind.holes;
-    std::sort(sorted.begin(), sorted.end(),
-              [](const io::HoleSpec& a, const io::HoleSpec& b) { return a.local_x < b.local_x; });
-    const std::vector<io::HoleInWorld> holes = io::HolesOf(o, kind);
-    for (std::size_t h = 0; h < holes.size(); ++h) {
-      sim->world.pose_bounds[holes[h].name] =
-          std::min(1.0, o.uncertainty->BoundAt(sorted[h].local_x));
-    }
   }
 }
 

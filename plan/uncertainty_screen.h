@@ -33,10 +33,7 @@ UncertaintyScreen ScreenUncertainty(const io::Catalogue& catalogue, const io::Sc
 
 // The simulator's per-object margins for a detected scene (its objects carry a confidence):
 // each object's own bound where it has one (a stand's at its farthest footprint corner), else
-// `fallback` (m, the old global detection margin); and the bounds of parts and holes
-// (hw::WorldOptions::pose_bounds), which a grasp and an insertion must leave inside their
-// tolerances: a release 0.3 mm off a hole known to 0.8 mm may be 1.1 mm off the real one.
-// Nothing for a true layout.
+// `fallback` (m, the old global detection margin). Nothing for a true layout.
 void SetDetectionMargins(const io::Catalogue& catalogue, const io::Scene& scene, double fallback,
                          hw::SimOptions* sim);
 

@@ -74,12 +74,6 @@ TEST(UncertaintyScreen, MarginsAreEachDetectedObjectsOwnBound) {
   // The stand's farthest corner, 79 mm out, turned by its yaw bound.
   EXPECT_NEAR(sim.object_margins.at("stand1"), std::hypot(0.0005, std::hypot(0.075, 0.025) * 0.01),
               1e-12);
-  // A grasp and an insertion keep the bounds inside their tolerances.
-  EXPECT_NEAR(sim.world.GraspTolerance("fuse1"), 0.002 - 0.0012, 1e-12);
-  EXPECT_DOUBLE_EQ(sim.world.GraspTolerance("fuse2"), 0.002);
-  EXPECT_NEAR(sim.world.InsertionTolerance("stand1/h2"), 0.001 - 0.0005, 1e-12);
-  EXPECT_NEAR(sim.world.InsertionTolerance("stand1/h3"), 0.001 - std::hypot(0.0005, 0.00045),
-              1e-12);
   std::string error;
   EXPECT_TRUE(sim.IsValid(&error)) << error;
   // A true layout (no confidences): no margins.
@@ -87,11 +81,6 @@ TEST(UncertaintyScreen, MarginsAreEachDetectedObjectsOwnBound) {
   hw::SimOptions truth;
   SetDetectionMargins(ReferenceCell().catalogue, s, 0.003, &truth);
   EXPECT_TRUE(truth.object_margins.empty());
-  EXPECT_TRUE(truth.world.pose_bounds.empty());
-  truth.world.pose_bounds["fuse1"] = -1.0;
-  EXPECT_FALSE(truth.world.IsValid(&error));
-  EXPECT_THAT(error, HasSubstr("pose_bounds[fuse1]"));
-  truth.world.pose_bounds.clear();
   truth.object_margins["x"] = -1.0;
   EXPECT_FALSE(truth.IsValid(&error));
   EXPECT_THAT(error, HasSubstr("object_margins[x]"));
