@@ -1,13 +1,17 @@
 #include "plan/plan_bench.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <sstream>
 
 #include "hw/render.h"
+#include "hw/render_stage.h"
 #include "hw/scene_matching.h"
 #include "hw/sim.h"
 #include "io/atomic_file.h"
@@ -18,12 +22,19 @@
 #include "io/statistics.h"
 #include "perception/perceive.h"
 #include "plan/arm_models.h"
+#include "plan/uncertainty_screen.h"
 
 namespace bodyspace::plan {
 namespace {
 
 using io::Median;
 using io::Quantile;
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 // The simulator's numbers of an accepted (or rejected) program.
 void FromSimulation(const hw::SimulationSummary& sim, PlanBenchRun* r) {
@@ -45,6 +56,9 @@ void FromPlan(const VerifiedPlan& v, PlanBenchRun* r) {
   r->waits = v.plan.waits;
   r->relocations = v.plan.relocations;
   r->planning_time = v.total_time;
+  r->emitted = v.verified;
+  r->refused_parts = static_cast<int>(v.refused_parts.size());
+  r->refused_holes = static_cast<int>(v.refused_holes.size());
   if (v.verified) {
     FromSimulation(v.verification, r);
   } else {
@@ -57,6 +71,11 @@ std::string Fixed(double x, int digits = 2) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(digits) << x;
   return s.str();
+}
+
+// A share as "99.2 %", "-" when there is none.
+std::string Percent(const nlohmann::json& share) {
+  return share.is_number() ? Fixed(100.0 * share.get<double>(), 1) + " %" : std::string("-");
 }
 
 // A box plot: per group the box from the first to the third quartile, the median, whiskers to
@@ -110,6 +129,7 @@ bool PlanBenchOptions::IsValid(std::string* error) const {
       return fail("kinds: 'random' needs counts; not benched");
   }
   if (seeds < 1) return fail("seeds: must be >= 1, got " + std::to_string(seeds));
+  if (frames < 1 || frames > 30) return fail("frames: must be in 1..30");
   if (!(detection_margin >= 0.0 && detection_margin <= 0.05))
     return fail("detection_margin: must be in [0, 0.05] m");
   if (out_dir.empty()) return fail("out_dir: an output directory is required");
@@ -140,7 +160,19 @@ nlohmann::json PlanBenchRun::ToJson() const {
           {"planning_time_s", planning_time},
           {"min_arm_clearance_m", min_clearance},
           {"busy_share", busy_share},
-          {"proven_optimal", proven}};
+          {"proven_optimal", proven},
+          {"emitted", emitted},
+          {"unsafe", unsafe},
+          {"refused_parts", refused_parts},
+          {"refused_holes", refused_holes},
+          {"inserted_planning_on_truth",
+           inserted_true >= 0 ? nlohmann::json(inserted_true) : nlohmann::json(nullptr)},
+          {"frames", frames},
+          {"perception_cpu_s", perception_cpu},
+          {"objects_bounded", bounded},
+          {"objects_within_bound", within_bound},
+          {"holes_bounded", holes_bounded},
+          {"holes_within_bound", holes_within_bound}};
 }
 
 std::string PlanBenchSummary::BriefReport() const {
@@ -157,8 +189,10 @@ std::string PlanBenchSummary::FullReport() const {
     s << "\n### " << kind << "\n\n";
     s << "| planner | completed / possible | inserted | makespan (s, median) | makespan / optimal "
          "(median) | waits (median) | relocations | busy share per arm (median) | min clearance "
-         "(mm) | planning time (s, median) | verdict |\n";
-    s << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "(mm) | planning time (s, median) | verdict | unsafe | refused parts / holes | "
+         "inserted vs on the truth | frames | perception CPU per frame (ms, median / max) | "
+         "within the stated 99 % bound (objects / holes) |\n";
+    s << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const char* name : kStrategies) {
       if (!per.contains(name)) continue;
       const nlohmann::json& a = per[name];
@@ -173,7 +207,18 @@ std::string PlanBenchSummary::FullReport() const {
         << a["relocations"].get<int>() << " | " << (busy.empty() ? "-" : busy) << " | "
         << Fixed(a["min_clearance_m"].get<double>() * 1e3, 1) << " | "
         << Fixed(a["planning_time_median_s"].get<double>(), 3) << " | " << a["verified"].get<int>()
-        << "/" << a["runs"].get<int>() << " passed |\n";
+        << "/" << a["runs"].get<int>() << " passed | " << a["unsafe"].get<int>() << " | "
+        << a["refused_parts"].get<int>() << " / " << a["refused_holes"].get<int>() << " | "
+        << (a.contains("inserted_planning_on_truth")
+                ? std::to_string(a["inserted"].get<int>()) + " / " +
+                      std::to_string(a["inserted_planning_on_truth"].get<int>()) + " (" +
+                      Fixed(100.0 * a["inserted_over_truth"].get<double>(), 1) + " %)"
+                : std::string("-"))
+        << " | " << a["frames_max"].get<int>() << " | "
+        << Fixed(a["perception_cpu_ms_per_frame_median"].get<double>(), 0) << " / "
+        << Fixed(a["perception_cpu_ms_per_frame_max"].get<double>(), 0) << " | "
+        << Percent(a["objects_within_stated_bound"]) << " / "
+        << Percent(a["holes_within_stated_bound"]) << " |\n";
     }
     if (per.contains("floors")) {
       if (per.contains("neural") && per["neural"].contains("seeds_comparable_with_engineered")) {
@@ -255,16 +300,9 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
     perceiver = std::make_unique<perception::Perceiver>(cell.description(),
                                                         perception::PerceptionOptions{});
   }
-  // Verification on a detected scene allows for the camera's pose error; the final judgement
-  // on the true layout does not.
   VerifiedPlanningOptions neural_options = options.neural;
   EngineeredVerifiedOptions engineered_options = options.engineered;
-  if (options.detected_scenes) {
-    for (hw::SimOptions* sim : {&neural_options.sim, &engineered_options.sim}) {
-      sim->arm_object_margin += options.detection_margin;
-      sim->part_object_margin += options.detection_margin;
-    }
-  }
+
   int perception_failures = 0, unseen = 0, phantoms = 0;
 
   const int total = static_cast<int>(options.kinds.size()) * options.seeds;
@@ -293,16 +331,27 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         render.noise = hw::DepthNoise::kKinect;
         render.seed = seed;
         io::Frame frame;
-        const hw::RenderSummary rs =
+        hw::RenderSummary rs =
             hw::RenderScene(render, hw::SceneMeshOptions{}, cell.description(), truth, {}, &frame);
+        // Further frames of the same view, each with its own noise (as `render --frames`).
+        for (int f = 2; f <= options.frames && rs.IsSuccess(); ++f) {
+          hw::RenderOptions more = render;
+          more.seed = hw::FrameSeed(seed, f);
+          io::Frame next;
+          rs = hw::RenderScene(more, hw::SceneMeshOptions{}, cell.description(), truth, {}, &next);
+          frame.more_depths.push_back(next.depth);
+        }
         perception::PerceptionSummary ps;
         if (rs.IsSuccess()) {
           seen = io::Scene{};
+          const double cpu0 = ThreadCpuSeconds();
           try {
             ps = perceiver->Run(perception::FramePoints(frame), &seen);
           } catch (const Error& e) {
             ps.message = e.what();
           }
+          base.perception_cpu = ThreadCpuSeconds() - cpu0;
+          base.frames = frame.frames();
         }
         if (!rs.IsSuccess() || !ps.IsSuccess()) {
           ++perception_failures;
@@ -311,6 +360,33 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         } else {
           const hw::SceneMatch match = hw::MatchToPlannedScene(truth, seen, cell.catalogue());
           judged = match.truth_as_planned;
+          // The stated bounds against the truth: the object's centre (and a stand's yaw), and
+          // every hole of a stand at its offset.
+          for (const io::SceneObject& d : seen.objects) {
+            const io::SceneObject* t = judged.Find(d.id);
+            if (t == nullptr || !d.uncertainty) continue;
+            const io::ObjectKind& k = cell.catalogue().Get(d.kind);
+            const io::PoseUncertainty& u = *d.uncertainty;
+            ++base.bounded;
+            double yaw_error = std::fmod(std::abs(d.yaw - t->yaw), M_PI);
+            yaw_error = std::min(yaw_error, M_PI - yaw_error);
+            base.within_bound += (d.position - t->position).head<2>().norm() <= u.bound_xy &&
+                                 (!k.IsStand() || yaw_error <= u.bound_yaw);
+            if (!k.IsStand()) continue;
+            std::vector<io::HoleSpec> sorted = k.holes;
+            std::sort(
+                sorted.begin(), sorted.end(),
+                [](const io::HoleSpec& a, const io::HoleSpec& b) { return a.local_x < b.local_x; });
+            const std::vector<io::HoleInWorld> seen_holes = io::HolesOf(d, k);
+            const std::vector<io::HoleInWorld> true_holes = io::HolesOf(*t, k);
+            for (std::size_t h = 0; h < seen_holes.size(); ++h) {
+              double err = std::numeric_limits<double>::infinity();
+              for (const io::HoleInWorld& th : true_holes)
+                err = std::min(err, (th.top - seen_holes[h].top).head<2>().norm());
+              ++base.holes_bounded;
+              base.holes_within_bound += err <= u.BoundAt(sorted[h].local_x);
+            }
+          }
           unseen += static_cast<int>(match.unseen.size());
           phantoms += static_cast<int>(match.phantoms.size());
           std::ostringstream n;
@@ -343,12 +419,28 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
           if (strategy == "neural" && !neural) {
             r.note = "no models given";
           } else {
-            const VerifiedPlan v =
-                strategy == "neural"   ? PlanAndVerify(*space, seen, neural_options)
-                : strategy == "learnt" ? PlanAndVerify(*learnt_space, seen, neural_options)
-                                       : PlanAndVerifyEngineered(cell, seen, engineered_options);
+            // Verification on a detected scene allows for each object's pose bound; the final
+            // judgement on the true layout does not.
+            VerifiedPlanningOptions on_seen = neural_options;
+            EngineeredVerifiedOptions engineered_on_seen = engineered_options;
+            SetDetectionMargins(cell.catalogue(), seen, options.detection_margin, &on_seen.sim);
+            SetDetectionMargins(cell.catalogue(), seen, options.detection_margin,
+                                &engineered_on_seen.sim);
+            const VerifiedPlan v = strategy == "neural" ? PlanAndVerify(*space, seen, on_seen)
+                                   : strategy == "learnt"
+                                       ? PlanAndVerify(*learnt_space, seen, on_seen)
+                                       : PlanAndVerifyEngineered(cell, seen, engineered_on_seen);
             FromPlan(v, &r);
-            if (v.verified && perceiver) judge_program(v.plan.program, &r);
+            if (v.verified && perceiver) {
+              judge_program(v.plan.program, &r);
+              r.unsafe = !r.verified;
+            }
+            // The reference: the same planner on the true layout.
+            if (perceiver && options.plan_true_too && strategy == "neural") {
+              VerifiedPlanningOptions on_truth = options.neural;
+              const VerifiedPlan t = PlanAndVerify(*space, truth, on_truth);
+              r.inserted_true = t.verified ? t.verification.report.parts_inserted : 0;
+            }
             r.note = seen_note + r.note;
           }
         } else if (options.run_exact) {
@@ -408,9 +500,26 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       std::vector<double> ms, ratio, waits, plan_s, clearance;
       std::vector<std::vector<double>> busy;
       int runs = 0, verified = 0, completed = 0, inserted = 0, relocations = 0;
+      int unsafe = 0, refused_parts = 0, refused_holes = 0, inserted_true = 0,
+          inserted_compared = 0, max_frames = 0, bounded = 0, within = 0, holes_bounded = 0,
+          holes_within = 0;
+      std::vector<double> cpu_per_frame_ms;
       for (const PlanBenchRun& r : summary.runs) {
         if (r.kind != kname || r.strategy != name || !r.ran) continue;
         ++runs;
+        unsafe += r.unsafe;
+        refused_parts += r.refused_parts;
+        refused_holes += r.refused_holes;
+        max_frames = std::max(max_frames, r.frames);
+        bounded += r.bounded;
+        within += r.within_bound;
+        holes_bounded += r.holes_bounded;
+        holes_within += r.holes_within_bound;
+        if (r.frames > 0) cpu_per_frame_ms.push_back(1e3 * r.perception_cpu / r.frames);
+        if (r.inserted_true >= 0) {
+          inserted_true += r.inserted_true;
+          inserted_compared += r.verified ? r.inserted : 0;
+        }
         completed_by[name][r.seed] = r.verified ? r.completed : 0;
         plan_s.push_back(r.planning_time);
         if (!r.verified) continue;
@@ -442,7 +551,28 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
           {"busy_share_median", busy_median},
           {"min_clearance_m",
            clearance.empty() ? 0.0 : *std::min_element(clearance.begin(), clearance.end())},
-          {"planning_time_median_s", Median(plan_s)}};
+          {"planning_time_median_s", Median(plan_s)},
+          {"unsafe", unsafe},
+          {"refused_parts", refused_parts},
+          {"refused_holes", refused_holes},
+          {"frames_max", max_frames},
+          {"objects_within_stated_bound",
+           bounded > 0 ? nlohmann::json(static_cast<double>(within) / bounded) : nlohmann::json()},
+          {"objects_bounded", bounded},
+          {"holes_within_stated_bound",
+           holes_bounded > 0 ? nlohmann::json(static_cast<double>(holes_within) / holes_bounded)
+                             : nlohmann::json()},
+          {"holes_bounded", holes_bounded},
+          {"perception_cpu_ms_per_frame_median", Median(cpu_per_frame_ms)},
+          {"perception_cpu_ms_per_frame_max",
+           cpu_per_frame_ms.empty()
+               ? 0.0
+               : *std::max_element(cpu_per_frame_ms.begin(), cpu_per_frame_ms.end())}};
+      if (inserted_true > 0 || inserted_compared > 0) {
+        per[name]["inserted_planning_on_truth"] = inserted_true;
+        per[name]["inserted_over_truth"] =
+            inserted_true > 0 ? static_cast<double>(inserted_compared) / inserted_true : 1.0;
+      }
       makespans[kname].push_back(ms);
       ratios[name].insert(ratios[name].end(), ratio.begin(), ratio.end());
     }
@@ -484,6 +614,21 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         per["engineered"]["makespan_median_on_comparable_s"] = Median(me);
       floors["median_makespan_not_above_engineered"] =
           mn.empty() ? nlohmann::json() : nlohmann::json(Median(mn) <= Median(me));
+      if (options.detected_scenes) {
+        const nlohmann::json& n = per["neural"];
+        floors["no_unsafe_program"] = n["unsafe"].get<int>() == 0;
+        floors["insertions_99pct_of_truth"] =
+            n.contains("inserted_over_truth")
+                ? nlohmann::json(n["inserted_over_truth"].get<double>() >= 0.99)
+                : nlohmann::json();
+        floors["at_most_5_frames"] = n["frames_max"].get<int>() <= 5;
+        floors["perception_150ms_cpu_per_frame"] =
+            n["perception_cpu_ms_per_frame_max"].get<double>() <= 150.0;
+        floors["stated_bound_holds_for_99pct"] =
+            n["objects_within_stated_bound"].is_number()
+                ? nlohmann::json(n["objects_within_stated_bound"].get<double>() >= 0.99)
+                : nlohmann::json();
+      }
       per["floors"] = floors;
       per["neural"]["seeds_completing_fewer_than_engineered"] = seeds_below("engineered");
       per["neural"]["seeds_completing_fewer_than_exact"] = seeds_below("exact");
@@ -532,6 +677,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
                             {"learnt_reward_seen_layouts", learnt_seen},
                             {"scenes", options.detected_scenes ? "detected" : "true"},
                             {"detection_margin_m", options.detection_margin},
+                            {"frames", options.detected_scenes ? options.frames : 0},
                             {"perception_failures", perception_failures},
                             {"unseen_objects", unseen},
                             {"phantom_detections", phantoms},

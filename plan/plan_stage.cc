@@ -9,6 +9,7 @@
 #include "io/scene.h"
 #include "io/val3_writer.h"
 #include "plan/plan_figures.h"
+#include "plan/uncertainty_screen.h"
 
 namespace bodyspace::plan {
 
@@ -73,6 +74,13 @@ nlohmann::json PlanReportJson(const VerifiedPlan& v) {
   for (const UnplacedPart& u : p.unplaced)
     unplaced.push_back({{"part", u.part}, {"reason", u.reason}});
   j["unreachable_parts"] = unplaced;
+  // Not planned because the detected pose is too uncertain (look again with more frames).
+  nlohmann::json refused = {{"parts", nlohmann::json::array()}, {"holes", nlohmann::json::array()}};
+  for (const UnplacedPart& u : v.refused_parts)
+    refused["parts"].push_back({{"part", u.part}, {"reason", u.reason}});
+  for (const UnplacedPart& u : v.refused_holes)
+    refused["holes"].push_back({{"hole", u.part}, {"reason", u.reason}});
+  j["refused_for_uncertainty"] = refused;
   nlohmann::json attempts = nlohmann::json::array();
   for (const VerificationAttempt& a : v.attempts) {
     attempts.push_back(
@@ -106,11 +114,9 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
   EngineeredVerifiedOptions engineered = options.engineered;
   bool detected = false;
   for (const io::SceneObject& o : scene.objects) detected = detected || o.confidence.has_value();
-  if (detected) {
-    for (hw::SimOptions* sim : {&planning.sim, &engineered.sim}) {
-      sim->arm_object_margin += options.detection_margin;
-      sim->part_object_margin += options.detection_margin;
-    }
+  // Each detected object's own pose bound, the global margin for those without one.
+  for (hw::SimOptions* sim : {&planning.sim, &engineered.sim}) {
+    SetDetectionMargins(cell.catalogue(), scene, options.detection_margin, sim);
   }
   // Planning reads only what a real cell knows: the arms as built are out of reach until the
   // plan is written (the exact engineered reference excepted: it is the simulation's truth).
@@ -167,6 +173,9 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
     writer.AddInput(arm.name() + "/space", dir / "space");
     if (options.reward == RewardSource::kLearnt)
       writer.AddInput(arm.name() + "/reward", dir / "reward");
+    for (const char* belief : {"calibration", "correction"}) {
+      if (std::filesystem::exists(dir / belief)) writer.AddInput(arm.name() + "/" + belief, dir / belief);
+    }
   }
   io::Manifest& m = writer.manifest();
   m.producer.options = {{"strategy", ToString(options.strategy)},
@@ -181,10 +190,15 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
     m.producer.options["engineered_kinematics"] = ToString(ec.kinematics);
     for (const auto& [arm, urdf] : ec.calibrated_urdfs) writer.AddInput(arm + "/calibrated", urdf);
   }
-  m.metrics = {{"status", ToString(v.plan.status)},      {"insertions", v.plan.insertions},
-               {"relocations", v.plan.relocations},      {"waits", v.plan.waits},
-               {"makespan_s", v.plan.makespan},          {"unplaced", v.plan.unplaced.size()},
-               {"planning_time_s", v.plan.planning_time}};
+  m.metrics = {{"status", ToString(v.plan.status)},       {"insertions", v.plan.insertions},
+               {"relocations", v.plan.relocations},       {"waits", v.plan.waits},
+               {"makespan_s", v.plan.makespan},           {"unplaced", v.plan.unplaced.size()},
+               {"planning_time_s", v.plan.planning_time}, {"refused_parts", v.refused_parts.size()},
+               {"refused_holes", v.refused_holes.size()}};
+  if (neural) {
+    m.metrics["belief_error_mm"] = space->belief_error() * 1e3;
+    for (const ArmModels& am : models) m.metrics["belief"][am.arm] = am.belief.source;
+  }
   writer.Commit();
   return v;
 }
