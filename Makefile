@@ -6,7 +6,7 @@ ifeq ($(CI),true)
   CMAKE_ARGS += -DBODYSPACE_WERROR=ON
 endif
 
-.PHONY: all deps configure build test demo bench cli-doc regress regress-quick regress-update docs \
+.PHONY: all deps configure build test demo bench bench-true-arms cli-doc regress regress-quick regress-update docs \
         clean format
 
 all: build
@@ -32,6 +32,13 @@ demo: build
 bench: build
 	@cmake --build $(BUILD_DIR) -j $(JOBS) --target benchmarks
 	@.ci/bench $(BUILD_DIR) bench_out
+
+# The planners on seeded uncalibrated true arms (issue 20): CELLS cells x SEEDS layouts per kind,
+# true and detected scenes; hours at the defaults (5 x 50), minutes at CELLS=1 SEEDS=4.
+CELLS ?= 5
+SEEDS ?= 50
+bench-true-arms: build
+	@.ci/bench-true-arms $(BUILD_DIR) bench_true_arms $(CELLS) $(SEEDS)
 
 cli-doc: build
 	@.ci/cli-doc $(BUILD_DIR) --write notebooks_docs/cli.md

@@ -191,7 +191,9 @@ nlohmann::json SimOptions::ToJson() const {
           {"release_axis_tolerance", world.release_axis_tolerance},
           {"put_down_clearance", world.put_down_clearance},
           {"contact_tolerance", world.contact_tolerance},
-          {"centring_fingers", world.centring_fingers}};
+          {"centring_fingers", world.centring_fingers},
+          {"grasp_margins", world.grasp_margins},
+          {"insertion_margins", world.insertion_margins}};
 }
 
 const char* SimStatusName(SimStatus status) {

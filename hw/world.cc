@@ -70,13 +70,48 @@ bool WorldOptions::IsValid(std::string* error) const {
     }
     return false;
   };
+  auto check_margins = [&](const std::map<std::string, double>& margins, const char* name) {
+    for (const auto& [key, m] : margins) {
+      if (m >= 0.0 && m <= 0.05) continue;
+      if (error != nullptr) {
+        std::ostringstream s;
+        s << name << "[" << key << "] = " << m << " m: must be in [0, 0.05]";
+        *error = s.str();
+      }
+      return false;
+    }
+    return true;
+  };
   return check(grasp_position_tolerance, 0.0, 0.05, "grasp_position_tolerance", "m") &&
          check(grasp_axis_tolerance, 0.0, M_PI / 4, "grasp_axis_tolerance", "rad") &&
          check(insertion_tolerance, 0.0, 0.02, "insertion_tolerance", "m") &&
          check(release_height_tolerance, 0.0, 0.05, "release_height_tolerance", "m") &&
          check(release_axis_tolerance, 0.0, M_PI / 4, "release_axis_tolerance", "rad") &&
          check(put_down_clearance, 0.0, 0.2, "put_down_clearance", "m") &&
-         check(contact_tolerance, 0.0, 0.01, "contact_tolerance", "m");
+         check(contact_tolerance, 0.0, 0.01, "contact_tolerance", "m") &&
+         check_margins(grasp_margins, "grasp_margins") &&
+         check_margins(insertion_margins, "insertion_margins");
+}
+
+namespace {
+
+double LessInQuadrature(double tolerance, double margin) {
+  return margin >= tolerance ? 0.0 : std::sqrt(tolerance * tolerance - margin * margin);
+}
+
+double MarginOf(const std::map<std::string, double>& margins, const std::string& key) {
+  const auto it = margins.find(key);
+  return it != margins.end() ? it->second : 0.0;
+}
+
+}  // namespace
+
+double WorldOptions::GraspToleranceFor(const std::string& part) const {
+  return LessInQuadrature(grasp_position_tolerance, MarginOf(grasp_margins, part));
+}
+
+double WorldOptions::InsertionToleranceFor(const std::string& hole) const {
+  return LessInQuadrature(insertion_tolerance, MarginOf(insertion_margins, hole));
 }
 
 World::World(const io::Scene& scene, const io::Catalogue& catalogue,
@@ -145,16 +180,17 @@ WorldAction World::Grasp(int arm, const std::string& object_id,
   const Eigen::Vector3d grasp_point =
       o.world_from_object * Eigen::Vector3d(0, 0, o.kind.height - o.kind.grasp_below_top);
   const double miss = (world_from_tcp.translation() - grasp_point).norm();
-  if (miss > options_.grasp_position_tolerance) {
+  const double tolerance = options_.GraspToleranceFor(object_id);
+  if (miss > tolerance) {
     return Failure("TCP " + Mm(miss) + " from " + object_id + "'s grasp point (tolerance " +
-                       Mm(options_.grasp_position_tolerance) + ")",
-                   miss, options_.grasp_position_tolerance);
+                       Mm(tolerance) + ")",
+                   miss, tolerance);
   }
   const double tilt = AngleFrom(world_from_tcp.linear().col(2), -Eigen::Vector3d::UnitZ());
   if (tilt > options_.grasp_axis_tolerance) {
     return Failure("gripper axis " + Deg(tilt) + " from vertical (tolerance " +
                        Deg(options_.grasp_axis_tolerance) + ")",
-                   miss, options_.grasp_position_tolerance);
+                   miss, tolerance);
   }
   if (o.state == PartState::kInHole) {
     const int h = FindHole(o.hole);
@@ -170,7 +206,7 @@ WorldAction World::Grasp(int arm, const std::string& object_id,
     o.world_from_object = world_from_tcp * o.tcp_from_object;
   }
   held_[arm] = i;
-  return WorldAction{true, "", miss, options_.grasp_position_tolerance};
+  return WorldAction{true, "", miss, tolerance};
 }
 
 double World::AxisOffset(const WorldObject& part, const WorldHole& hole) const {
@@ -213,10 +249,11 @@ WorldAction World::Release(int arm, const std::string& object_id, const std::str
                                                            : " by " + objects_[hole.part].id));
     }
     const double offset = AxisOffset(part, hole);
-    if (offset > options_.insertion_tolerance) {
+    const double tolerance = options_.InsertionToleranceFor(hole_name);
+    if (offset > tolerance) {
       return Failure(object_id + "'s axis is " + Mm(offset) + " from " + hole_name +
-                         "'s axis (tolerance " + Mm(options_.insertion_tolerance) + ")",
-                     offset, options_.insertion_tolerance);
+                         "'s axis (tolerance " + Mm(tolerance) + ")",
+                     offset, tolerance);
     }
     const double floor_z = hole.hole.top.z() - hole.hole.depth;
     const double height = part.Bottom().z() - floor_z;
@@ -224,7 +261,7 @@ WorldAction World::Release(int arm, const std::string& object_id, const std::str
       return Failure(object_id + "'s bottom is " + Mm(std::abs(height)) +
                          (height > 0 ? " above" : " below") + " the floor of " + hole_name +
                          " (tolerance " + Mm(options_.release_height_tolerance) + ")",
-                     offset, options_.insertion_tolerance);
+                     offset, tolerance);
     }
     part.world_from_object =
         Upright(Eigen::Vector3d(hole.hole.top.x(), hole.hole.top.y(), floor_z), yaw);
@@ -233,7 +270,7 @@ WorldAction World::Release(int arm, const std::string& object_id, const std::str
     part.held_by = -1;
     hole.part = i;
     held_[arm] = -1;
-    return WorldAction{true, "", offset, options_.insertion_tolerance};
+    return WorldAction{true, "", offset, tolerance};
   }
   // Put down on the tray.
   const double height = part.Bottom().z();
@@ -318,7 +355,7 @@ double World::PartToObject(int part, int object) const {
   // Touching a stand: fine if the part is going into one of its free holes.
   for (const WorldHole& h : holes_) {
     if (h.stand != object || h.part >= 0 || o.kind.accepts != p.kind.name) continue;
-    if (AxisOffset(p, h) > options_.insertion_tolerance) continue;
+    if (AxisOffset(p, h) > options_.InsertionToleranceFor(h.hole.name)) continue;
     const double floor_z = h.hole.top.z() - h.hole.depth;
     const double lowest = std::min(p.Bottom().z(), p.Top().z());
     if (lowest < floor_z - options_.contact_tolerance)

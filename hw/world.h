@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -46,8 +47,18 @@ struct WorldOptions {
   // capture range (grasp_position_tolerance) centres it on the gripper axis, at the height
   // where they closed. Flat fingers (false) keep the part where it was relative to the TCP.
   bool centring_fingers = true;
+  // m, a detected part's (by id) and a hole's (by name) own pose bound, so that a grasp or an
+  // insertion judged on the detected scene also holds where the object really is. It comes off
+  // grasp_position_tolerance or insertion_tolerance in quadrature (the object's error and the
+  // TCP's are independent; their plain sum would be a worst case far beyond both 99 % bounds).
+  std::map<std::string, double> grasp_margins;
+  std::map<std::string, double> insertion_margins;
 
   bool IsValid(std::string* error) const;
+  // The tolerances left for one part or hole once its margin is taken off: sqrt(t^2 - m^2),
+  // 0 when the margin is the whole tolerance or more.
+  double GraspToleranceFor(const std::string& part) const;
+  double InsertionToleranceFor(const std::string& hole) const;
 };
 
 enum class PartState {

@@ -305,8 +305,10 @@ RegressProfile PinnedProfile(const std::string& name) {
   }
   p.steps.push_back({"render/scattered",
                      "render",
+                     // Five frames, as a Kinect gives in a sixth of a second: one frame's pose
+                     // bounds leave an end hole little of its 1 mm play.
                      {"--scene", "{out}/scenes/scattered.json", "--out", "{out}/frames/scattered",
-                      "--seed", seed},
+                      "--seed", seed, "--frames", "5"},
                      "frames/scattered",
                      ""});
   p.steps.push_back(

@@ -45,11 +45,12 @@ std::optional<ArmBelief> LoadArmBelief(const std::string& arm, const fs::path& a
   const fs::path correction = arm_dir / "correction";
   if (fs::exists(correction)) {
     try {
-      const io::Manifest m = io::ReadAndVerifyArtifact(correction, "body-model");
+      io::ReadAndVerifyArtifact(correction, "body-model");
       b.correction = learn::BodyModel::Load(correction);
       if (!b.correction->HasFlange() && b.correction->num_outputs() < 3)
         throw Error("predicts no TCP");
-      b.error_bound = ManifestMm(m, "test_p99_mm", b.error_bound);
+      // Loaded and reported; the bound stays the calibration's, which is what the planner
+      // closes its loop on and verifies with (PlanningSpace).
       b.source = "calibration+correction";
     } catch (const Error& e) {
       throw Error("arm " + arm + ": correction " + correction.string() + ": " + e.what());

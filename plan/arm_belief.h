@@ -21,8 +21,10 @@ namespace bodyspace::plan {
 //    with what the planner simulates;
 //  - correction: a body model trained on the calibration's residual (MODELS_DIR/<arm>/
 //    correction, `train-body --log calibration/residual.csv`), the learnt part of the belief;
-//  - error_bound: how far the belief may be from the arm (p99 of what it leaves on held-out
-//    measurements), the margin verification keeps where a hole or a grasp needs one.
+//    loaded and reported, not yet used in the loop: verification can simulate only the
+//    calibrated description, and the body-accuracy bench finds it gains under 5 %;
+//  - error_bound: how far the belief may be from the arm (p99 of the calibration's residual on
+//    the tracker log), the margin verification keeps where a hole or a grasp needs one.
 struct ArmBelief {
   std::string source;  // "calibration+correction", "calibration" or "body model"
   io::ArmDeviation deviation;

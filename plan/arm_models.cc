@@ -134,11 +134,11 @@ PlanningSpace::PlanningSpace(const hw::Cell& cell, const std::vector<ArmModels>&
   for (std::size_t a = 0; a < models.size(); ++a) {
     const ArmBelief& b = models[a].belief;
     const hw::Arm& arm = believed_->true_arms()[a];
-    // A belief fitted to the body model would only echo it: the loop stays open there.
+    // A belief fitted to the body model would only echo it: the loop stays open there. The
+    // loop closes on the calibrated description alone, the kinematics verification simulates:
+    // a learnt correction the simulator cannot add would let the two disagree by its size.
     const bool close = closed_loop && b.measured;
-    sensors_.push_back(
-        close ? std::make_unique<BeliefTcpSensor>(arm, b.correction ? &*b.correction : nullptr)
-              : nullptr);
+    sensors_.push_back(close ? std::make_unique<BeliefTcpSensor>(arm, nullptr) : nullptr);
     jaw_sensors_.push_back(std::make_unique<KinematicJawSensor>(arm));
   }
 }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -23,6 +24,12 @@ struct AssemblyProblem {
   // for the fingers' capture range or the insertion's play (ScreenUncertainty).
   std::set<std::string> refused_parts;
   std::set<std::string> refused_holes;
+  // m, how far from a part's grasp point (by part id) and from a hole's axis (by hole name) the
+  // verification accepts the TCP and the carried part's axis: the world's tolerances less the
+  // belief's error and the object's own pose bound. A planner aims well inside them; parts and
+  // holes not named here keep the planner's own reach tolerance.
+  std::map<std::string, double> grasp_tolerances;
+  std::map<std::string, double> insertion_tolerances;
 
   static std::string Key(const std::string& arm, const std::string& part) {
     return arm + ":" + part;

@@ -96,6 +96,14 @@ struct Part {
   std::string last_failure;  // the simulator's or the planner's last word on it
 };
 
+// What a reach near a part or in a hole needs beyond the planner's own tolerances (0: those).
+struct ReachPrecision {
+  double tolerance = 0.0;       // m, of the point below
+  double axis_tolerance = 0.0;  // rad, the gripper axis from vertical
+  double lever = 0.0;           // m down the tool's axis from the TCP: the point that must be on
+                                // the target's vertical (0: the TCP itself)
+};
+
 struct Hole {
   io::HoleInWorld geometry;
   std::string accepts;
@@ -252,6 +260,38 @@ class Session {
   Eigen::Vector3d InsertionPoint(const Hole& h, const Part& p) const {
     return hw::InsertionPointOf(h.geometry, *p.kind);
   }
+  // What a grasp or an insertion asks of the reaches down to it, from its verification
+  // tolerance (narrowed by the belief's error and the object's pose bound): a share of it for
+  // the TCP, the rest for how the part hangs (the gripper's tilt over the lever below, the
+  // path between the descent's corrections).
+  static constexpr double kReachShare = 0.5;
+  ReachPrecision GraspPrecision(const Part& p) const {
+    ReachPrecision r;
+    r.tolerance = NarrowedTolerance(problem_.grasp_tolerances, p.id);
+    return r;
+  }
+  // `tcp_target`: the TCP at the release. The part's axis crosses the hole's opening between
+  // its lower end (entering) and the opening's height (released): aiming at the middle of the
+  // two halves the offset a tilt makes at either, and the tilt may take the rest of the play
+  // there.
+  ReachPrecision InsertionPrecision(const Hole& h, const Eigen::Vector3d& tcp_target) const {
+    ReachPrecision r;
+    const double half_depth = 0.5 * h.geometry.depth;
+    r.lever = std::max(0.0, tcp_target.z() - h.geometry.top.z() + half_depth);
+    r.tolerance = NarrowedTolerance(problem_.insertion_tolerances, h.geometry.name);
+    const auto it = problem_.insertion_tolerances.find(h.geometry.name);
+    if (it != problem_.insertion_tolerances.end() && half_depth > 0.0)
+      r.axis_tolerance = (1.0 - kReachShare) * it->second / half_depth;
+    return r;
+  }
+  double NarrowedTolerance(const std::map<std::string, double>& tolerances,
+                           const std::string& key) const {
+    const auto it = tolerances.find(key);
+    if (it == tolerances.end()) return 0.0;
+    const double t = kReachShare * it->second;
+    // The planner's own where it is no wider, so that reach caches are shared.
+    return t < options_.pmp.reach_tolerance ? t : 0.0;
+  }
 
   // A reach on the body model, closed by the tool sensor the way that keeps the true path
   // straight, not only its end: the model's bias at the start (predicted minus measured TCP)
@@ -260,8 +300,12 @@ class Session {
   // corrected by short further reaches. (PMP's own closed loop corrects the end only: the true
   // path then ends with a detour as large as the model's error, inside a hole.)
   // Moves whose path only has to stay high (`straight` false) use PMP's own closed loop.
+  // `precision` narrows the tolerances for a target that needs more (an insertion whose
+  // hole's pose bound leaves little of the play) and says which point of the tool's axis must
+  // be on the target's vertical.
   std::optional<ReachResult> Reach(int a, const hw::Joints& from, const Eigen::Vector3d& target,
-                                   std::string* why, bool straight = false) {
+                                   std::string* why, bool straight = false,
+                                   const ReachPrecision& precision = {}) {
     ReachProblem problem;
     problem.start = from;
     problem.target = target;
@@ -280,15 +324,25 @@ class Session {
     problem.target = target + bias;
     ReachResult r = reachers_[a].Reach(problem);
     const PmpOptions& pmp = reachers_[a].options();
+    const double reach_tolerance = precision.tolerance > 0.0
+                                       ? std::min(precision.tolerance, pmp.reach_tolerance)
+                                       : pmp.reach_tolerance;
+    const double axis_tolerance = precision.axis_tolerance > 0.0
+                                      ? std::min(precision.axis_tolerance, pmp.axis_tolerance)
+                                      : pmp.axis_tolerance;
     for (int round = 0;; ++round) {
       if (r.status == ReachStatus::kInvalid) break;
       const TcpSensor::Reading m = sensor->Measure(r.q);
-      const Eigen::Vector3d miss = target - m.tcp;
       const Eigen::Vector3d axis = m.flange - m.tcp;
+      // The point `lever` down the tool's axis is what must be over the target: a tilted
+      // gripper puts a carried part's lower end off the TCP's vertical.
+      const Eigen::Vector3d down = -axis.normalized();
+      const Eigen::Vector3d miss =
+          target - m.tcp + precision.lever * (-Eigen::Vector3d::UnitZ() - down);
       const double axis_error = std::acos(std::clamp(axis.normalized().z(), -1.0, 1.0));
       r.measured_miss = miss.norm();
       r.measured_axis_error = axis_error;
-      if (miss.norm() <= pmp.reach_tolerance && axis_error <= pmp.axis_tolerance) {
+      if (miss.norm() <= reach_tolerance && axis_error <= axis_tolerance) {
         r.status = ReachStatus::kReached;
         return r;
       }
@@ -316,26 +370,37 @@ class Session {
     return std::nullopt;
   }
 
-  // Down to `point` from where the arm stands above it, through a point `pre_entry` above it
-  // where a carried part is just above a hole's opening, so that the last centimetres (into
-  // the hole, around a fuse) are corrected from a measurement taken right there.
+  // Down to `point` from where the arm stands above it, through a point kPreEntry above it
+  // where a carried part is just above a hole's opening, then in steps of kDescentStep, each
+  // corrected from a measurement taken there. One long reach would end as far off as the
+  // model's bias changes over it, and its correction would then move the part sideways at the
+  // bottom of the hole; short steps keep the part on the hole's axis all the way down.
   std::optional<ReachResult> Descend(int a, const hw::Joints& from, const Eigen::Vector3d& point,
-                                     std::string* why) {
-    auto pre = Reach(a, from, point + Eigen::Vector3d(0, 0, kPreEntry), why, true);
-    if (!pre) return std::nullopt;
-    auto at = Reach(a, pre->q, point, why, true);
-    if (!at) return std::nullopt;
-    pre->joint_path.insert(pre->joint_path.end(), at->joint_path.begin() + 1, at->joint_path.end());
-    pre->q = at->q;
-    pre->measured_miss = at->measured_miss;
-    pre->measured_axis_error = at->measured_axis_error;
-    return pre;
+                                     std::string* why, const ReachPrecision& precision = {}) {
+    auto out = Reach(a, from, point + Eigen::Vector3d(0, 0, kPreEntry), why, true, precision);
+    if (!out) return std::nullopt;
+    const int steps = static_cast<int>(std::ceil(kPreEntry / kDescentStep - 1e-9));
+    for (int s = steps - 1; s >= 0; --s) {
+      const double height = kPreEntry * s / steps;
+      auto at = Reach(a, out->q, point + Eigen::Vector3d(0, 0, height), why, true, precision);
+      if (!at) return std::nullopt;
+      out->joint_path.insert(out->joint_path.end(), at->joint_path.begin() + 1,
+                             at->joint_path.end());
+      out->tcp_path.insert(out->tcp_path.end(), at->tcp_path.begin() + 1, at->tcp_path.end());
+      out->q = at->q;
+      out->measured_miss = at->measured_miss;
+      out->measured_axis_error = at->measured_axis_error;
+      out->steps += at->steps;
+      out->feedback_rounds += at->feedback_rounds;
+    }
+    return out;
   }
   // m: the pre-entry point's height above the final one: a 51 mm fuse's bottom 20 mm above a
   // 25 mm deep hole's opening, so that the simulator's capsule around the part (it reaches the
   // part's radius below its base) stays clear of the stand's top until the part is over the
   // hole within tolerance.
   static constexpr double kPreEntry = hw::kMinApproachHeight;
+  static constexpr double kDescentStep = 0.005;   // m
   static constexpr double kReleaseLift = 0.0005;  // m
   // rad on every joint a simplified path may leave the relaxation's: about 0.1 mm at the TCP
   // on the vertical moves (into holes, around fuses), about 10 mm on the transits between
@@ -392,10 +457,12 @@ class Session {
   }
 
   // The arm's anticipation of a vertical approach to `point` from home: above it, then down.
-  const ReachEntry& ReachPoint(int a, const Eigen::Vector3d& point) {
+  const ReachEntry& ReachPoint(int a, const Eigen::Vector3d& point,
+                               const ReachPrecision& precision = {}) {
     std::ostringstream key;
     key << a << ":" << std::lround(point.x() * 1e5) << ":" << std::lround(point.y() * 1e5) << ":"
-        << std::lround(point.z() * 1e5);
+        << std::lround(point.z() * 1e5) << ":" << std::lround(precision.tolerance * 1e7) << ":"
+        << std::lround(precision.axis_tolerance * 1e6) << ":" << std::lround(precision.lever * 1e5);
     auto it = reach_cache_.find(key.str());
     if (it != reach_cache_.end()) return it->second;
     ReachEntry e;
@@ -418,7 +485,7 @@ class Session {
         e.why = "PMP does not reach above it (" + Mm(options_.min_approach_height) +
                 " up or more): " + why;
       } else {
-        auto at = Descend(a, above->q, point, &why);
+        auto at = Descend(a, above->q, point, &why, precision);
         if (!at) {
           e.miss = last_miss_;
           e.why = "PMP does not reach it: " + why;
@@ -436,13 +503,22 @@ class Session {
     if (space_.sensor(a) != nullptr) return space_.sensor(a)->Measure(r.q).tcp;
     return bodies_[a].Outputs(r.q).head<3>();
   }
+  // The TCP as a reach with ReachPrecision::lever sees it: the point `lever` down the tool's
+  // axis, raised by `lever` (the TCP itself when the axis is vertical).
+  Eigen::Vector3d MeasuredAt(int a, const hw::Joints& q, double lever) {
+    ReachResult r;
+    r.q = q;
+    if (lever <= 0.0 || space_.sensor(a) == nullptr) return Measured(a, r);
+    const TcpSensor::Reading m = space_.sensor(a)->Measure(q);
+    return m.tcp + lever * ((m.tcp - m.flange).normalized() + Eigen::Vector3d::UnitZ());
+  }
 
   // Plans home -> part -> target -> home. `target` is where the part's grasp point is to be
   // at the release. Fails with `why` (and `part_side` telling whether the part was the
   // problem).
   std::optional<Cycle> PlanCycle(int a, const Part& part, const Eigen::Vector3d& target,
                                  int target_hole, std::string* why, bool* part_side) {
-    const ReachEntry& g = ReachPoint(a, GraspPoint(part));
+    const ReachEntry& g = ReachPoint(a, GraspPoint(part), GraspPrecision(part));
     *part_side = true;
     if (!g.ok) {
       *why = g.why;
@@ -509,7 +585,9 @@ class Session {
         }
       }
     }
-    auto at = Descend(a, above->q, tcp_target, &w);
+    const ReachPrecision release_precision =
+        target_hole >= 0 ? InsertionPrecision(holes_[target_hole], tcp_target) : ReachPrecision{};
+    auto at = Descend(a, above->q, tcp_target, &w, release_precision);
     if (!at) {
       *why = "PMP does not reach the target: " + w;
       return std::nullopt;
@@ -535,13 +613,15 @@ class Session {
     const double grasp_j6 = J6ForJawYaw(a, down.q, BestJawYaw(grasp, &part, -1));
     BlendJ6(&to_grasp.joint_path, grasp_j6);
     TurnJ6KeepingTcp(a, &down.joint_path, grasp_j6, Measured(a, down));
+    StraightenVertical(a, &down.joint_path, grasp, 0.0);
     down.q = down.joint_path.back();
-    const Eigen::Vector3d at_tcp = Measured(a, *at);
+    const Eigen::Vector3d at_tcp = MeasuredAt(a, at->q, release_precision.lever);
     const double release_j6 = J6ForJawYaw(a, at->q, BestJawYaw(target, &part, target_hole));
     if (!above->joint_path.empty()) above->joint_path.front() = down.joint_path.back();
     lift->q = down.joint_path.back();
     BlendJ6(&above->joint_path, release_j6);
-    TurnJ6KeepingTcp(a, &at->joint_path, release_j6, at_tcp);
+    TurnJ6KeepingTcp(a, &at->joint_path, release_j6, at_tcp, release_precision.lever);
+    StraightenVertical(a, &at->joint_path, tcp_target, release_precision.lever);
     at->q = at->joint_path.back();
 
     Cycle c;
@@ -609,8 +689,10 @@ class Session {
   // brings the end's TCP back to `tcp` (where it was measured before the turn): a vertical
   // descent keeps its wrist orientation, so the swing is the same along it. Gauss-Newton on the
   // body model's Jacobian, closed by the tool sensor where there is one.
-  void TurnJ6KeepingTcp(int a, std::vector<hw::Joints>* path, double j6,
-                        const Eigen::Vector3d& tcp) {
+  // `lever`: the point down the tool's axis that is kept (MeasuredAt), for a tool whose axis
+  // is off j6's: turning it tilts the axis another way, which moves a carried part's lower end.
+  void TurnJ6KeepingTcp(int a, std::vector<hw::Joints>* path, double j6, const Eigen::Vector3d& tcp,
+                        double lever = 0.0) {
     if (path->empty()) return;
     SetJ6(path, j6);
     hw::Joints end = path->back();
@@ -618,9 +700,7 @@ class Session {
     Eigen::VectorXd outputs;
     Eigen::Matrix<double, Eigen::Dynamic, 6> jacobian;
     for (int round = 0; round < 4; ++round) {
-      ReachResult probe;
-      probe.q = end;
-      const Eigen::Vector3d miss = tcp - Measured(a, probe);
+      const Eigen::Vector3d miss = tcp - MeasuredAt(a, end, lever);
       if (miss.norm() < 2e-5) break;
       bodies_[a].Evaluate(end, &outputs, &jacobian);
       const Eigen::Matrix<double, 3, 5> j = jacobian.topLeftCorner<3, 5>();
@@ -630,6 +710,33 @@ class Session {
     }
     const hw::Joints shift = end - before;
     for (hw::Joints& q : *path) q.head<5>() += shift.head<5>();
+  }
+  // Every sample of a vertical move into a hole or down to a part pulled onto the target's
+  // vertical, as the belief measures it (MeasuredAt with `lever`), by joints 1-5 through the
+  // body model's Jacobian. Between the descent's corrections the path bends as the model's bias
+  // changes along it, which a low-precision model makes a fraction of a millimetre inside a
+  // hole. Full below the pre-entry point, blended in over the centimetre above it so that the
+  // move still starts where the transit ended.
+  void StraightenVertical(int a, std::vector<hw::Joints>* path, const Eigen::Vector3d& target,
+                          double lever) {
+    if (space_.sensor(a) == nullptr) return;
+    constexpr double kBlend = 0.01;  // m
+    const double full_below = target.z() + kPreEntry;
+    Eigen::VectorXd outputs;
+    Eigen::Matrix<double, Eigen::Dynamic, 6> jacobian;
+    for (std::size_t k = 1; k < path->size(); ++k) {
+      hw::Joints& q = (*path)[k];
+      for (int round = 0; round < 3; ++round) {
+        const Eigen::Vector3d p = MeasuredAt(a, q, lever);
+        const double weight = std::clamp((full_below + kBlend - p.z()) / kBlend, 0.0, 1.0);
+        const Eigen::Vector3d miss(weight * (target.x() - p.x()), weight * (target.y() - p.y()),
+                                   0.0);
+        if (miss.norm() < 1e-5) break;
+        bodies_[a].Evaluate(q, &outputs, &jacobian);
+        const Eigen::Matrix<double, 3, 5> j = jacobian.topLeftCorner<3, 5>();
+        q.head<5>() += j.transpose() * (j * j.transpose()).ldlt().solve(miss);
+      }
+    }
   }
   static void SetJ6(std::vector<hw::Joints>* path, double j6) {
     for (hw::Joints& q : *path) q[5] = j6;
@@ -716,7 +823,10 @@ class Session {
       for (int h : stands_[s].holes) {
         if (holes_[h].taken) continue;
         if (problem_.ExcludedPlacement(Name(a), p.id, holes_[h].geometry.name)) continue;
-        if (ReachPoint(a, InsertionPoint(holes_[h], p)).ok) to->push_back(h);
+        if (ReachPoint(a, InsertionPoint(holes_[h], p),
+                       InsertionPrecision(holes_[h], InsertionPoint(holes_[h], p)))
+                .ok)
+          to->push_back(h);
       }
     };
     for (int s : started) add(s, &out);
@@ -736,7 +846,7 @@ class Session {
   bool SomeArmCompletesWithIt(const Part& p, int except) {
     for (int b = 0; b < space_.num_arms(); ++b) {
       if (b == except || problem_.Excluded(Name(b), p.id)) continue;
-      if (!ReachPoint(b, GraspPoint(p)).ok) continue;
+      if (!ReachPoint(b, GraspPoint(p), GraspPrecision(p)).ok) continue;
       std::vector<int> fallback;
       if (!Holes(b, p, &fallback).empty()) return true;
     }
@@ -747,7 +857,7 @@ class Session {
   bool SomeArmDoesItDirectly(const Part& p, int except) {
     for (int b = 0; b < space_.num_arms(); ++b) {
       if (b == except || problem_.Excluded(Name(b), p.id)) continue;
-      if (!ReachPoint(b, GraspPoint(p)).ok) continue;
+      if (!ReachPoint(b, GraspPoint(p), GraspPrecision(p)).ok) continue;
       std::vector<int> fallback;
       if (!Holes(b, p, &fallback).empty() || !fallback.empty()) return true;
     }
@@ -798,7 +908,7 @@ class Session {
     for (const auto& [score, i] : ranked) decision->ranking.push_back({parts_[i].id, score});
     for (const auto& [score, i] : ranked) {
       Part& p = parts_[i];
-      if (!ReachPoint(a, GraspPoint(p)).ok) continue;
+      if (!ReachPoint(a, GraspPoint(p), GraspPrecision(p)).ok) continue;
       std::vector<int> fallback;
       std::vector<int> holes = Holes(a, p, &fallback);
       const bool relocate_first = holes.empty() && options_.relocation;
@@ -1063,7 +1173,7 @@ class Session {
         }
         continue;
       }
-      const ReachEntry& e = ReachPoint(a, GraspPoint(p));
+      const ReachEntry& e = ReachPoint(a, GraspPoint(p), GraspPrecision(p));
       if (!e.ok) {
         s << "cannot reach the part: " << e.why;
         continue;

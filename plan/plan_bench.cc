@@ -44,6 +44,12 @@ void FromSimulation(const hw::SimulationSummary& sim, PlanBenchRun* r) {
   r->completed = report.assemblies_completed;
   r->makespan = report.makespan;
   r->min_clearance = report.min_arm_clearance.measured ? report.min_arm_clearance.distance : 0.0;
+  r->failed_grasps = 0;
+  r->failed_releases = 0;
+  for (const io::SimViolation& v : report.violations) {
+    r->failed_grasps += v.kind == io::ViolationKind::kGrasp;
+    r->failed_releases += v.kind == io::ViolationKind::kRelease;
+  }
   r->busy_share.clear();
   for (const io::SimArmRecord& a : report.arms) {
     r->busy_share.push_back(report.makespan > 0.0 ? a.busy / report.makespan : 0.0);
@@ -163,6 +169,8 @@ nlohmann::json PlanBenchRun::ToJson() const {
           {"proven_optimal", proven},
           {"emitted", emitted},
           {"unsafe", unsafe},
+          {"failed_grasps", failed_grasps},
+          {"failed_releases", failed_releases},
           {"refused_parts", refused_parts},
           {"refused_holes", refused_holes},
           {"inserted_planning_on_truth",
@@ -189,7 +197,8 @@ std::string PlanBenchSummary::FullReport() const {
     s << "\n### " << kind << "\n\n";
     s << "| planner | completed / possible | inserted | makespan (s, median) | makespan / optimal "
          "(median) | waits (median) | relocations | busy share per arm (median) | min clearance "
-         "(mm) | planning time (s, median) | verdict | unsafe | refused parts / holes | "
+         "(mm) | planning time (s, median) | verdict | unsafe (failed grasps / releases) | "
+         "refused parts / holes | "
          "inserted vs on the truth | frames | perception CPU per frame (ms, median / max) | "
          "within the stated 99 % bound (objects / holes) |\n";
     s << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -207,7 +216,8 @@ std::string PlanBenchSummary::FullReport() const {
         << a["relocations"].get<int>() << " | " << (busy.empty() ? "-" : busy) << " | "
         << Fixed(a["min_clearance_m"].get<double>() * 1e3, 1) << " | "
         << Fixed(a["planning_time_median_s"].get<double>(), 3) << " | " << a["verified"].get<int>()
-        << "/" << a["runs"].get<int>() << " passed | " << a["unsafe"].get<int>() << " | "
+        << "/" << a["runs"].get<int>() << " passed | " << a["unsafe"].get<int>() << " ("
+        << a["failed_grasps"].get<int>() << " / " << a["failed_releases"].get<int>() << ") | "
         << a["refused_parts"].get<int>() << " / " << a["refused_holes"].get<int>() << " | "
         << (a.contains("inserted_planning_on_truth")
                 ? std::to_string(a["inserted"].get<int>()) + " / " +
@@ -431,7 +441,9 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
                                        ? PlanAndVerify(*learnt_space, seen, on_seen)
                                        : PlanAndVerifyEngineered(cell, seen, engineered_on_seen);
             FromPlan(v, &r);
-            if (v.verified && perceiver) {
+            // Verified on what the planner believes (the detected scene, the arms' belief);
+            // judged on the true layout by the arms as built.
+            if (v.verified) {
               judge_program(v.plan.program, &r);
               r.unsafe = !r.verified;
             }
@@ -500,14 +512,16 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       std::vector<double> ms, ratio, waits, plan_s, clearance;
       std::vector<std::vector<double>> busy;
       int runs = 0, verified = 0, completed = 0, inserted = 0, relocations = 0;
-      int unsafe = 0, refused_parts = 0, refused_holes = 0, inserted_true = 0,
-          inserted_compared = 0, max_frames = 0, bounded = 0, within = 0, holes_bounded = 0,
-          holes_within = 0;
+      int unsafe = 0, failed_grasps = 0, failed_releases = 0, refused_parts = 0, refused_holes = 0,
+          inserted_true = 0, inserted_compared = 0, max_frames = 0, bounded = 0, within = 0,
+          holes_bounded = 0, holes_within = 0;
       std::vector<double> cpu_per_frame_ms;
       for (const PlanBenchRun& r : summary.runs) {
         if (r.kind != kname || r.strategy != name || !r.ran) continue;
         ++runs;
         unsafe += r.unsafe;
+        failed_grasps += r.failed_grasps;
+        failed_releases += r.failed_releases;
         refused_parts += r.refused_parts;
         refused_holes += r.refused_holes;
         max_frames = std::max(max_frames, r.frames);
@@ -553,6 +567,8 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
            clearance.empty() ? 0.0 : *std::min_element(clearance.begin(), clearance.end())},
           {"planning_time_median_s", Median(plan_s)},
           {"unsafe", unsafe},
+          {"failed_grasps", failed_grasps},
+          {"failed_releases", failed_releases},
           {"refused_parts", refused_parts},
           {"refused_holes", refused_holes},
           {"frames_max", max_frames},

@@ -69,6 +69,10 @@ struct PlanBenchRun {
   // true layout.
   bool emitted = false;
   bool unsafe = false;
+  // Grasps and releases the judge on the true layout and the arms as built saw fail (the
+  // first of each program stops it, so at most one of the two per run).
+  int failed_grasps = 0;
+  int failed_releases = 0;
   int refused_parts = 0;        // not planned: pose too uncertain to grasp
   int refused_holes = 0;        // not planned into: pose too uncertain to insert
   int inserted_true = -1;       // neural on detected scenes: parts inserted planning on the truth

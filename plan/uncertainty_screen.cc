@@ -16,6 +16,14 @@ std::string Mm(double m) {
   return s.str();
 }
 
+// What a tolerance leaves once an independent bound is taken off (as hw::WorldOptions does).
+double LeftOf(double tolerance, double bound) {
+  hw::WorldOptions w;
+  w.insertion_tolerance = tolerance;
+  w.insertion_margins["x"] = bound;
+  return w.InsertionToleranceFor("x");
+}
+
 }  // namespace
 
 void UncertaintyScreen::ApplyTo(AssemblyProblem* problem) const {
@@ -33,7 +41,7 @@ UncertaintyScreen ScreenUncertainty(const io::Catalogue& catalogue, const io::Sc
     if (!kind.IsStand()) {
       // The fingers centre a part they close on within the capture range: a part off by more
       // is missed or knocked over.
-      if (u.bound_xy > world.grasp_position_tolerance) {
+      if (LeftOf(world.grasp_position_tolerance, u.bound_xy) < kMinReachBudget) {
         out.refused_parts.push_back(
             {o.id, "pose uncertain: " + Mm(u.bound_xy) + " mm at 99 %, capture range " +
                        Mm(world.grasp_position_tolerance) + " mm; look again"});
@@ -48,13 +56,17 @@ UncertaintyScreen ScreenUncertainty(const io::Catalogue& catalogue, const io::Sc
       if (holes[h].filled) continue;
       const double offset = std::abs(sorted[h].local_x);
       const double bound = u.BoundAt(offset);
-      if (bound <= world.insertion_tolerance) continue;
+      if (LeftOf(world.insertion_tolerance, bound) >= kMinReachBudget) continue;
       std::ostringstream why;
       why.precision(2);
       why << "pose uncertain: " << Mm(bound) << " mm at 99 % (" << o.id << " " << Mm(u.bound_xy)
           << " mm, yaw " << std::fixed << u.bound_yaw * 180.0 / M_PI << " deg at "
           << std::setprecision(0) << 1e3 * offset << " mm), insertion play "
-          << Mm(world.insertion_tolerance) << " mm; look again";
+          << Mm(world.insertion_tolerance) << " mm";
+      if (bound <= world.insertion_tolerance) {
+        why << " leaves the arm under " << Mm(kMinReachBudget) << " mm";
+      }
+      why << "; look again";
       out.refused_holes.push_back({holes[h].name, why.str()});
     }
   }
@@ -78,6 +90,31 @@ void SetDetectionMargins(const io::Catalogue& catalogue, const io::Scene& scene,
     }
     double& m = sim->object_margins[o.id];
     m = std::max(m, margin);
+    if (!o.uncertainty) continue;
+    const io::ObjectKind& kind = catalogue.Get(o.kind);
+    if (!kind.IsStand()) {
+      double& g = sim->world.grasp_margins[o.id];
+      g = std::max(g, o.uncertainty->bound_xy);
+      continue;
+    }
+    for (const io::HoleInWorld& h : io::HolesOf(o, kind)) {
+      const double offset = std::hypot(h.top.x() - o.position.x(), h.top.y() - o.position.y());
+      double& i = sim->world.insertion_margins[h.name];
+      i = std::max(i, o.uncertainty->BoundAt(offset));
+    }
+  }
+}
+
+void SetTolerances(const io::Catalogue& catalogue, const io::Scene& scene,
+                   const hw::WorldOptions& world, AssemblyProblem* problem) {
+  for (const io::SceneObject& o : scene.objects) {
+    const io::ObjectKind& kind = catalogue.Get(o.kind);
+    if (!kind.IsStand()) {
+      problem->grasp_tolerances[o.id] = world.GraspToleranceFor(o.id);
+      continue;
+    }
+    for (const io::HoleInWorld& h : io::HolesOf(o, kind))
+      problem->insertion_tolerances[h.name] = world.InsertionToleranceFor(h.name);
   }
 }
 

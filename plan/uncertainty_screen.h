@@ -28,13 +28,26 @@ struct UncertaintyScreen {
   void ApplyTo(AssemblyProblem* problem) const;
 };
 
+// m: the least of its tolerance a grasp or an insertion must leave the arm once the object's
+// pose bound is taken off (in quadrature, hw::WorldOptions): the planner aims at half of it,
+// twice the PMP loop's feedback tolerance (0.05 mm), and the other half is for how the part
+// hangs in the fingers. Less is refused.
+inline constexpr double kMinReachBudget = 2e-4;
+
 UncertaintyScreen ScreenUncertainty(const io::Catalogue& catalogue, const io::Scene& scene,
                                     const hw::WorldOptions& world);
 
 // The simulator's per-object margins for a detected scene (its objects carry a confidence):
 // each object's own bound where it has one (a stand's at its farthest footprint corner), else
-// `fallback` (m, the old global detection margin). Nothing for a true layout.
+// `fallback` (m, the old global detection margin), and the same bounds taken off the grasp's
+// and the insertion's tolerances (a part's at its axis, a hole's at its offset from the
+// stand's centre). Nothing for a true layout.
 void SetDetectionMargins(const io::Catalogue& catalogue, const io::Scene& scene, double fallback,
                          hw::SimOptions* sim);
+
+// The tolerances `world` leaves each part and hole of `scene` (AssemblyProblem's
+// grasp_tolerances and insertion_tolerances).
+void SetTolerances(const io::Catalogue& catalogue, const io::Scene& scene,
+                   const hw::WorldOptions& world, AssemblyProblem* problem);
 
 }  // namespace bodyspace::plan

@@ -45,6 +45,7 @@ VerifiedPlan VerifyByReplanning(const hw::Cell& cell, const io::Scene& scene,
   problem.scene = scene;
   const UncertaintyScreen screen = ScreenUncertainty(cell.catalogue(), scene, sim_options.world);
   screen.ApplyTo(&problem);
+  SetTolerances(cell.catalogue(), scene, sim_options.world, &problem);
   out.refused_parts = screen.refused_parts;
   out.refused_holes = screen.refused_holes;
   bool conservative = start_conservative;
@@ -118,9 +119,16 @@ hw::SimOptions BeliefSimOptions(const hw::SimOptions& sim, double belief_error) 
   // A tolerance the belief's error eats entirely is kept at a sliver, so the simulator names
   // the part it cannot be sure of instead of passing it.
   constexpr double kSliver = 1e-5;  // m
-  o.world.grasp_position_tolerance =
-      std::max(kSliver, sim.world.grasp_position_tolerance - belief_error);
-  o.world.insertion_tolerance = std::max(kSliver, sim.world.insertion_tolerance - belief_error);
+  // Off the tolerances in quadrature, like an object's pose bound (hw::WorldOptions): the
+  // belief's error and the object's are independent.
+  auto less = [&](double tolerance) {
+    hw::WorldOptions w;
+    w.insertion_tolerance = tolerance;
+    w.insertion_margins["belief"] = belief_error;
+    return std::max(kSliver, w.InsertionToleranceFor("belief"));
+  };
+  o.world.grasp_position_tolerance = less(sim.world.grasp_position_tolerance);
+  o.world.insertion_tolerance = less(sim.world.insertion_tolerance);
   o.arm_object_margin += belief_error;
   o.arm_arm_margin += 2.0 * belief_error;  // both arms may be off
   o.arm_table_margin += belief_error;

@@ -235,6 +235,46 @@ TEST_F(WorldTest, CapsuleDistancesToObjects) {
   EXPECT_GT(radius, 0.075);
 }
 
+// A detected object's pose bound comes off its own tolerance only: a release 0.8 mm off passes
+// into a hole without a margin and fails into one whose stand is 0.8 mm uncertain there.
+TEST_F(WorldTest, PerObjectMarginsNarrowOnlyTheirOwnTolerances) {
+  WorldOptions o;
+  o.insertion_margins["stand1/h2"] = 0.0008;
+  o.grasp_margins["fuse1"] = std::sqrt(0.002 * 0.002 - 0.0005 * 0.0005);
+  o.grasp_margins["fuse3"] = 0.0025;
+  // In quadrature: the object's error and the TCP's are independent.
+  EXPECT_NEAR(o.InsertionToleranceFor("stand1/h2"), 0.0006, 1e-12);
+  EXPECT_DOUBLE_EQ(o.InsertionToleranceFor("stand1/h1"), 0.001);
+  EXPECT_NEAR(o.GraspToleranceFor("fuse1"), 0.0005, 1e-12);
+  EXPECT_DOUBLE_EQ(o.GraspToleranceFor("fuse2"), 0.002);
+  EXPECT_EQ(o.GraspToleranceFor("fuse3"), 0.0);  // beyond the capture range
+  World w = MakeWorld(o);
+  const WorldAction far =
+      w.Grasp(0, "fuse1", Down(GraspPoint("fuse1") + Eigen::Vector3d(0.001, 0, 0)));
+  EXPECT_FALSE(far.ok);
+  EXPECT_THAT(far.message, HasSubstr("tolerance 0.5 mm"));
+  ASSERT_TRUE(w.Grasp(0, "fuse1", Down(GraspPoint("fuse1"))).ok);
+  const Eigen::Vector3d off(0, 0.0008, 0);
+  const WorldAction into_h2 =
+      w.Release(0, "fuse1", "stand1/h2", Down(Insertion("stand1/h2", "fuse-14x51") + off));
+  EXPECT_FALSE(into_h2.ok);
+  EXPECT_THAT(into_h2.message, HasSubstr("(tolerance 0.6 mm)"));
+  // The part entering h2 that far off its axis touches the stand; entering h1 it does not.
+  const int part = w.FindObject("fuse1"), stand = w.FindObject("stand1");
+  w.MoveHeld(0, Down(Insertion("stand1/h2", "fuse-14x51") + off + Eigen::Vector3d(0, 0, 0.01)));
+  EXPECT_LT(w.PartToObject(part, stand), 0.0);
+  w.MoveHeld(0, Down(Insertion("stand1/h1", "fuse-14x51") + off + Eigen::Vector3d(0, 0, 0.01)));
+  EXPECT_GT(w.PartToObject(part, stand), 0.0);
+  EXPECT_TRUE(
+      w.Release(0, "fuse1", "stand1/h1", Down(Insertion("stand1/h1", "fuse-14x51") + off)).ok);
+
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  o.insertion_margins["stand1/h1"] = std::nan("");
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("insertion_margins[stand1/h1]"));
+}
+
 TEST_F(WorldTest, OptionsAreValidated) {
   WorldOptions o;
   std::string error;

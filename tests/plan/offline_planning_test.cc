@@ -50,8 +50,9 @@ TEST(OfflinePlanning, PlansWithoutTheTruthAndPassOnIt) {
 TEST(OfflinePlanning, TheBeliefsMarginsNarrowTheVerification) {
   const hw::SimOptions base;
   const hw::SimOptions o = BeliefSimOptions(base, 3e-4);
-  EXPECT_NEAR(o.world.insertion_tolerance, base.world.insertion_tolerance - 3e-4, 1e-12);
-  EXPECT_NEAR(o.world.grasp_position_tolerance, base.world.grasp_position_tolerance - 3e-4, 1e-12);
+  // In quadrature: the belief's error and a detected object's are independent.
+  EXPECT_NEAR(o.world.insertion_tolerance, std::sqrt(1e-6 - 9e-8), 1e-12);
+  EXPECT_NEAR(o.world.grasp_position_tolerance, std::sqrt(4e-6 - 9e-8), 1e-12);
   EXPECT_NEAR(o.arm_arm_margin, base.arm_arm_margin + 6e-4, 1e-12);
   // A belief worse than the play leaves a sliver: nothing passes as sure.
   EXPECT_LT(BeliefSimOptions(base, 5e-3).world.insertion_tolerance, 1e-4);

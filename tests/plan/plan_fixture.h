@@ -132,7 +132,7 @@ inline ArmModels TrainArmModels(const hw::Arm& arm, const hw::Cell& cell,
   belief.source = "calibration+correction";
   belief.measured = true;
   belief.deviation = calibration.deviation;
-  belief.error_bound = cs.test.p99_mm * 1e-3;
+  belief.error_bound = calibration.after.p99;
   belief.correction = correction;
   std::filesystem::create_directories(map_dir);
   io::WriteBodyModel(body_file.string(), body.ToData());
@@ -143,7 +143,7 @@ inline ArmModels TrainArmModels(const hw::Arm& arm, const hw::Cell& cell,
   return MakeArmModels(arm, std::move(body), std::move(map), {}, std::move(belief));
 }
 
-inline std::vector<ArmModels> CellModels(const hw::Cell& cell, const std::string& recipe = "v3") {
+inline std::vector<ArmModels> CellModels(const hw::Cell& cell, const std::string& recipe = "v4") {
   std::vector<ArmModels> models;
   for (const hw::Arm& arm : cell.arms()) models.push_back(TrainArmModels(arm, cell, recipe));
   return models;
@@ -163,7 +163,8 @@ inline void WriteModelsDir(const std::filesystem::path& dir, const std::vector<A
     io::ArtifactWriter calibration(dir / m.arm / "calibration", "calibration", false);
     io::WriteFileAtomic(calibration.PathFor("deviation.json"),
                         io::ArmDeviationToJson(m.belief.deviation).dump(2));
-    calibration.manifest().metrics = {{"arm", m.arm}, {"residual_after_p99_mm", 1.0}};
+    calibration.manifest().metrics = {{"arm", m.arm},
+                                      {"residual_after_p99_mm", m.belief.error_bound * 1e3}};
     calibration.Commit();
     if (!m.belief.correction) continue;
     io::ArtifactWriter correction(dir / m.arm / "correction", "body-model", false);

@@ -5,6 +5,7 @@
 
 #include "hw/cell.h"
 #include "hw/render.h"
+#include "hw/render_stage.h"
 #include "perception/perceive.h"
 
 namespace bodyspace::plan {
@@ -86,6 +87,47 @@ TEST(UncertaintyScreen, MarginsAreEachDetectedObjectsOwnBound) {
   EXPECT_THAT(error, HasSubstr("object_margins[x]"));
 }
 
+// What the bound leaves of the tolerance decides, not the bound alone: an end hole 0.95 mm
+// uncertain fits the 1 mm play but leaves the arm too little of it.
+TEST(UncertaintyScreen, AHoleWhoseBoundLeavesTheArmTooLittleIsRefused) {
+  io::Scene s;
+  s.objects = {Object("stand1", "stand-3x14", 0.2, -0.1, 0.0003, 0.021)};
+  const UncertaintyScreen screen = ScreenUncertainty(ReferenceCell().catalogue, s, {});
+  // Both end holes, 0.99 mm uncertain, leave 0.13 mm; the middle one, 0.3 mm, is kept.
+  ASSERT_EQ(screen.refused_holes.size(), 2u);
+  EXPECT_THAT(screen.refused_holes[0].reason,
+              HasSubstr("insertion play 1 mm leaves the arm under 0.2 mm; look again"));
+  hw::WorldOptions narrower;
+  narrower.insertion_tolerance = 0.0003;  // what a 0.7 mm belief error leaves
+  EXPECT_EQ(ScreenUncertainty(ReferenceCell().catalogue, s, narrower).refused_holes.size(), 3u);
+}
+
+// The bounds also come off the verification's tolerances, per part and per hole, and the
+// planner is told what is left.
+TEST(UncertaintyScreen, BoundsNarrowEachObjectsOwnTolerances) {
+  io::Scene s;
+  s.objects = {Object("fuse1", "fuse-14x51", 0.1, 0.3, 0.0012),
+               Object("fuse2", "fuse-14x51", 0.2, 0.3, 0.0),
+               Object("stand1", "stand-3x14", 0.2, -0.1, 0.0003, 0.01)};
+  hw::SimOptions sim;
+  SetDetectionMargins(ReferenceCell().catalogue, s, 0.003, &sim);
+  // In quadrature with the tolerance: 2 mm less 1.2 mm leaves 1.6 mm.
+  EXPECT_NEAR(sim.world.GraspToleranceFor("fuse1"), 0.0016, 1e-12);
+  EXPECT_DOUBLE_EQ(sim.world.GraspToleranceFor("fuse2"), 0.002);  // no bound
+  // Middle hole at the centre: the position bound; end holes 45 mm out: its yaw too.
+  EXPECT_NEAR(sim.world.InsertionToleranceFor("stand1/h2"), std::sqrt(1e-6 - 0.09e-6), 1e-12);
+  const double end = std::hypot(0.0003, 0.045 * 0.01);
+  EXPECT_NEAR(sim.world.InsertionToleranceFor("stand1/h1"), std::sqrt(1e-6 - end * end), 1e-7);
+  std::string error;
+  EXPECT_TRUE(sim.IsValid(&error)) << error;
+  AssemblyProblem problem;
+  SetTolerances(ReferenceCell().catalogue, s, sim.world, &problem);
+  EXPECT_DOUBLE_EQ(problem.grasp_tolerances.at("fuse1"), sim.world.GraspToleranceFor("fuse1"));
+  EXPECT_DOUBLE_EQ(problem.insertion_tolerances.at("stand1/h1"),
+                   sim.world.InsertionToleranceFor("stand1/h1"));
+  EXPECT_EQ(problem.insertion_tolerances.size(), 3u);
+}
+
 // A fuse the camera sees little of (its wall shadowed, most of its top missing): perception says
 // it is uncertain and the planner refuses it with the reason, while its neighbour seen whole is
 // kept.
@@ -99,6 +141,16 @@ TEST(UncertaintyScreen, AShadowedFuseIsRefused) {
   io::Frame frame;
   ASSERT_TRUE(
       hw::RenderScene(ro, hw::SceneMeshOptions{}, ReferenceCell(), truth, {}, &frame).IsSuccess());
+  // Five frames, as the pipeline renders: one frame's bound on a fuse seen whole is near the
+  // capture range already.
+  for (int k = 2; k <= 5; ++k) {
+    hw::RenderOptions more = ro;
+    more.seed = hw::FrameSeed(ro.seed, k);
+    io::Frame next;
+    ASSERT_TRUE(hw::RenderScene(more, hw::SceneMeshOptions{}, ReferenceCell(), truth, {}, &next)
+                    .IsSuccess());
+    frame.more_depths.push_back(next.depth);
+  }
   const io::Points3 all = perception::FramePoints(frame);
   // fuse1's wall in the projector's shadow and two thirds of its top unseen.
   std::vector<Eigen::Index> rows;
