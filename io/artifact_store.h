@@ -13,7 +13,7 @@
 
 namespace bodyspace::io {
 
-// A content-addressed store of artifacts (issue 9): every file is kept once under its SHA-256
+// A content-addressed store of artifacts: every file is kept once under its SHA-256
 // in `objects/`, and an SQLite registry (`registry.sqlite`, WAL mode, every write one
 // transaction) records the artifacts, their files, their inputs and tags.
 //

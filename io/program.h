@@ -13,7 +13,7 @@
 
 namespace bodyspace::io {
 
-// A robot program for every arm of a cell, one JSON file (issue 6):
+// A robot program for every arm of a cell, one JSON file:
 //
 //   {"format": "bodyspace.program/1", "cell": "<cell name>", "scene_sha256": "<hex>",
 //    "arms": [{"name": "rx130b", "joint_names": ["j1", ..., "j6"], "home": [6 rad],

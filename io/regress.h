@@ -8,7 +8,7 @@
 
 namespace bodyspace::io {
 
-// Regression checks over the whole pipeline (issue 9): a pinned pipeline of stage commands runs
+// Regression checks over the whole pipeline: a pinned pipeline of stage commands runs
 // on pinned seeds, the metrics of what it writes are compared with a baseline file's values and
 // tolerances, and what moved is reported as a table.
 //

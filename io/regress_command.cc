@@ -1,4 +1,4 @@
-// bodyspace regress: the pinned pipeline against a baseline file (issue 9).
+// bodyspace regress: the pinned pipeline against a baseline file.
 #include <iostream>
 
 #include "io/error.h"

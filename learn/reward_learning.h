@@ -13,7 +13,7 @@
 
 namespace bodyspace::learn {
 
-// Learning an arm's reward field from assembly episodes (issue 12; the paper's second source of
+// Learning an arm's reward field from assembly episodes (the paper's second source of
 // reward: "learnt by robots through exploration and experience", its reference [52], Mohan,
 // Morasso, Metta & Kasderidis 2011).
 //

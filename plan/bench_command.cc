@@ -5,7 +5,7 @@
 #include "io/stage.h"
 #include "plan/plan_bench.h"
 
-// `bodyspace bench plan`: the planner benchmark of issue 8 (neural, engineered, exact on the
+// `bodyspace bench plan`: the planner benchmark (neural, engineered, exact on the
 // same scenes). Exit status: 0 written; 1 unreadable input or a failed write; 2 bad flags.
 int main(int argc, char** argv) {
   using namespace bodyspace;

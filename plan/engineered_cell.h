@@ -15,7 +15,7 @@
 
 namespace bodyspace::plan {
 
-// The cell as an integrator configures it for the engineered baseline (issue 8) and the exact
+// The cell as an integrator configures it for the engineered baseline and the exact
 // reference scheduler: inverse kinematics from the true robot descriptions (KDL), static zones,
 // one fixed hand-over spot, and the motion cycles every sub-task is made of. Nothing here is
 // learnt. Both the engineered planner and the exact scheduler build their sub-tasks from the

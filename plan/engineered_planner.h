@@ -9,7 +9,7 @@
 
 namespace bodyspace::plan {
 
-// "A typical industrial solution" (Bhat & Mohan 2018, issue 8): the baseline the neural
+// "A typical industrial solution" (Bhat & Mohan 2018): the baseline the neural
 // framework is measured against. No learnt model: inverse kinematics from the true robot
 // descriptions (Orocos KDL, plan/kdl_kinematics.h), static zones with the shared band as a
 // mutex, nearest-part-first ordering and relocation through a fixed hand-over spot

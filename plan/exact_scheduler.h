@@ -12,7 +12,7 @@
 
 namespace bodyspace::plan {
 
-// The exact reference of the planner benchmark (issue 8): branch and bound over which arm does
+// The exact reference of the planner benchmark: branch and bound over which arm does
 // which part into which hole in which order, with the engineered cell's motion-time model,
 // interlock rules and relocation (plan/engineered_cell.h), so that every makespan ratio has a
 // proven denominator. The search space is every dispatch sequence in which the arms take their

@@ -16,7 +16,7 @@ class Chain;
 
 namespace bodyspace::plan {
 
-// Inverse kinematics of the engineered baseline (issue 8): what an integrator builds from the
+// Inverse kinematics of the engineered baseline: what an integrator builds from the
 // robot's description without any learnt model. The Orocos KDL chain is built from the arm's
 // URDF through urdfdom (the same file hw::RobotModel reads; kdl_parser would pull in ROS), from
 // the URDF root to the `tcp` link, fixed joints included. Inverse kinematics is KDL's

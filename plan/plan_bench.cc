@@ -600,7 +600,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       }
       return below;
     };
-    // The floors of issue 8 for this kind.
+    // What the neural planner must achieve against the engineered baseline on this kind.
     if (per.contains("neural")) {
       nlohmann::json floors = nlohmann::json::object();
       auto seeds_below = [&](const std::string& other) { return seeds_fewer("neural", other); };
@@ -649,7 +649,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       per["neural"]["seeds_completing_fewer_than_engineered"] = seeds_below("engineered");
       per["neural"]["seeds_completing_fewer_than_exact"] = seeds_below("exact");
     }
-    // Issue 12's floors: the learnt field against the default one on the same scenes.
+    // What the learnt field must achieve against the default one on the same scenes.
     if (per.contains("neural") && per.contains("learnt")) {
       const int fewer = seeds_fewer("learnt", "neural");
       std::vector<double> paired;

@@ -11,7 +11,7 @@
 
 namespace bodyspace::plan {
 
-// `bodyspace bench plan` (issue 8): for every layout kind and seed, the neural framework, the
+// `bodyspace bench plan`: for every layout kind and seed, the neural framework, the
 // engineered baseline and the exact reference on the same scene and cell. By default that scene
 // is the one the cell's camera shows: the layout is rendered (simulated Kinect depth, seeded by
 // the layout's seed) and perceived, every planner plans on the detected scene (verifying with
@@ -33,7 +33,7 @@ struct PlanBenchOptions {
   bool overwrite = false;
   bool figures = true;
   bool run_exact = true;
-  // Also the neural planner with the learnt reward fields of models_dir/<arm>/reward (issue 12;
+  // Also the neural planner with the learnt reward fields of models_dir/<arm>/reward (
   // strategy "learnt"), against the default field ("neural") on the same scenes.
   bool learnt_reward = false;
   // Plan on the perceived scene (see above); false: on the true layout.
@@ -69,8 +69,8 @@ struct PlanBenchRun {
   // true layout.
   bool emitted = false;
   bool unsafe = false;
-  // Grasps and releases the judge on the true layout and the arms as built saw fail (the
-  // first of each program stops it, so at most one of the two per run).
+  // Grasps and releases the judge on the true layout and the arms as built saw fail, over the
+  // whole program (the simulator goes on after a failure, with the part where it is).
   int failed_grasps = 0;
   int failed_releases = 0;
   int refused_parts = 0;        // not planned: pose too uncertain to grasp

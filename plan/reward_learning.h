@@ -11,7 +11,7 @@
 
 namespace bodyspace::plan {
 
-// Learnt reward fields (issue 12): every arm's field learnt from simulated assembly episodes by
+// Learnt reward fields: every arm's field learnt from simulated assembly episodes by
 // learn::RewardLearner. An episode is a layout of `bodyspace scene` (kinds in turn, seeds from
 // first_seed on, so layouts never repeat and stay apart from the benchmark's seeds 1, 2, ...),
 // planned by PlanAndVerify and executed by the cell simulator four times: with the default

@@ -10,7 +10,7 @@
 
 namespace bodyspace::plan {
 
-// Planning that never hands out a program the cell simulator rejects (issue 7): the plan is run
+// Planning that never hands out a program the cell simulator rejects: the plan is run
 // through hw::Simulate (the true kinematics: the planner's own reasoning used only the learnt
 // models); when it fails the planner re-plans more conservatively: every sub-task serialised
 // when the arms came too close, and without the placement (then the sub-task) the simulator's

@@ -1,4 +1,4 @@
-# One gtest executable per source folder (tests/<folder>/*_test.cc), tests discovered by ctest.
+#One gtest executable per source folder(tests / <folder>/*_test.cc), tests discovered by ctest.
 # Benchmarks: tests/bench/<name>_bench.cc -> bodyspace-bench-<name> (Google Benchmark or a
 # main of its own writing JSON); they are built by `make bench`, never run by ctest.
 include(GoogleTest)
@@ -56,3 +56,8 @@ endif()
 add_test(NAME Docs.CliReferenceIsCurrent
          COMMAND ${PROJECT_SOURCE_DIR}/.ci/cli-doc ${CMAKE_BINARY_DIR} --check
                  ${PROJECT_SOURCE_DIR}/notebooks_docs/cli.md)
+
+# The folders' dependencies point one way (io <- hw, learn <- datasets, perception <- plan).
+add_test(NAME Architecture.IncludesPointDown
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/include_direction.cmake)

@@ -1,4 +1,4 @@
-// Benchmarks of the body model (issue 3): the cost of one Levenberg-Marquardt epoch against one
+// Benchmarks of the body model: the cost of one Levenberg-Marquardt epoch against one
 // syrk of the problem's full Jacobian, LM against Ceres Solver to a validation RMSE, and the
 // accuracy floors on 10,000-sample babbling logs of both arms.
 //

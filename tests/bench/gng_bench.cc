@@ -1,4 +1,4 @@
-// Space model benchmarks and quality floors (issue 4):
+// Space model benchmarks and quality floors:
 //   * paper strategy on a 10,000-sample babbling log of each arm (simulated cell): 400-550
 //     neurons, quantisation error <= 25 mm, topographic error <= 10 %, coverage p95 <= 40 mm,
 //     training <= 1 s;

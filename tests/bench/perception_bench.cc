@@ -1,5 +1,5 @@
 // Detection accuracy and speed of the perception pipeline on simulated Kinect frames
-// (issue 5's floors): at least 50 generated scenes of every layout kind, seeds from 1000 (the
+// (the floors): at least 50 generated scenes of every layout kind, seeds from 1000 (the
 // tests use seeds below 100), holes filled at random, rendered with the Kinect model and
 // perceived. Prints a table and writes it as JSON.
 //

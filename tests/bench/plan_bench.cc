@@ -1,4 +1,4 @@
-// Planner benchmark (issue 7 floors) over random layouts of every kind, with seeds the tests
+// Planner benchmark over random layouts of every kind, with seeds the tests
 // do not use (tests: 101-106, 201-203; here 10000 + i):
 //  - share of written programs that pass the cell simulator (floor 100 %);
 //  - layouts whose inserted parts equal the reachable maximum (floor >= 99 %); the maximum is
@@ -10,7 +10,7 @@
 //    a hole from above its opening);
 //  - planning time (floor 1 s, aim 0.2 s for six fuses and two stands, one core), makespan,
 //    waits and relocations per kind;
-//  - planning time against the number of parts (issue 8): random layouts of N fuses and N / 3
+//  - planning time against the number of parts: random layouts of N fuses and N / 3
 //    three-hole stands for every N of --sweep (6, 12, 24, 48 by default), --sweep-seeds each.
 //   bodyspace-bench-plan [--models MODELS_DIR] [--layouts 200] [--sweep 6,12,24,48]
 //                        [--sweep-seeds 3] [--out plan_bench.json]

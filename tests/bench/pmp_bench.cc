@@ -1,5 +1,5 @@
-// PMP reaching benchmark (issue 6 floors) and its comparison with the engineered baseline's
-// inverse kinematics (issue 8: PMP's solve rate within 0.5 % of KDL LMA's at 1 mm): random
+// PMP reaching benchmark and its comparison with the engineered baseline's
+// inverse kinematics (PMP's solve rate within 0.5 % of KDL LMA's at 1 mm): random
 // top-down targets in the tray per arm, both solvers judged with the true kinematics (hw/), on
 // the same targets. Writes JSON and prints a table.
 //   bodyspace-bench-pmp --models MODELS_DIR [--targets 10000] [--out pmp.json]
@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
             {"solved_but_unreachable", kdl_false},
             {"error_mm", Distribution(kdl_err, 1e3)},
             {"cpu_ms_per_target", kdl_ms}}},
-          // Issue 8's floor: PMP's solve rate within 0.5 % (points) of KDL LMA's.
+          // The floor: PMP's solve rate within 0.5 % (points) of KDL LMA's.
           {"pmp_minus_kdl_percent", reached_share - kdl_share}};
     }
     io::WriteFileAtomic(out, result.dump(2) + "\n");

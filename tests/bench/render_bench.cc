@@ -1,5 +1,5 @@
 // Ray casting and rendering speed of the simulated Kinect on one core: a 640 x 480 frame of a
-// ten-object scene (issue 5: <= 5 ms of ray casting), with 16-wide coherent packets and, for
+// ten-object scene (goal: <= 5 ms of ray casting), with 16-wide coherent packets and, for
 // comparison, one ray at a time.
 //
 //   bodyspace-bench-render [--benchmark_out=render.json --benchmark_out_format=json]

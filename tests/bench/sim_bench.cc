@@ -1,7 +1,7 @@
 // Speed of the cell simulator on realistic programs: the structured layout (paper Fig. 1b),
 // each arm inserting its three fuses into its stand with scripted top-down moves (about 12 s of
 // cell time at 30 % speed override with both arms at once; about a minute at 5 % with one arm
-// after the other). Goal (issue 6): well under 100 ms per simulation, since
+// after the other). Goal: well under 100 ms per simulation, since
 // the planner verifies every program it writes.
 //
 //   cmake --build build --target bodyspace-bench-sim && build/bin/bodyspace-bench-sim

@@ -1,4 +1,4 @@
-// The engineered baseline (issue 8): plans of the scenario layouts pass the cell simulator.
+// The engineered baseline: plans of the scenario layouts pass the cell simulator.
 #include "plan/engineered_planner.h"
 
 #include <gtest/gtest.h>

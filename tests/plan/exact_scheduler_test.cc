@@ -1,4 +1,4 @@
-// The exact reference scheduler (issue 8) against brute force on tiny instances.
+// The exact reference scheduler against brute force on tiny instances.
 #include "plan/exact_scheduler.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The engineered baseline's KDL chain against hw's true kinematics (issue 8).
+// The engineered baseline's KDL chain against hw's true kinematics.
 #include "plan/kdl_kinematics.h"
 
 #include <gtest/gtest.h>

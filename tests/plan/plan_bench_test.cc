@@ -47,7 +47,7 @@ TEST(PlanBench, WritesResultsForEveryPlannerThatRan) {
   EXPECT_NE(s.runs[1].note.find("detected"), std::string::npos) << s.runs[1].note;
   EXPECT_EQ(j["runs"].size(), 3u);
   EXPECT_TRUE(j["aggregates"]["structured"].contains("engineered"));
-  // Issue 21's columns: frames fused, perception time, unsafe programs, refusals.
+  // The detected-scene columns: frames fused, perception time, unsafe programs, refusals.
   EXPECT_EQ(j["frames"], 5);
   const nlohmann::json& e = j["aggregates"]["structured"]["engineered"];
   EXPECT_EQ(e["frames_max"], 5);
@@ -61,7 +61,7 @@ TEST(PlanBench, WritesResultsForEveryPlannerThatRan) {
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "ratio.png"));
 }
 
-// The learnt reward field against the default one on the same scenes (issue 12), and the
+// The learnt reward field against the default one on the same scenes, and the
 // warning when the bench's layouts are ones the field was learnt on.
 TEST(PlanBench, ComparesTheLearntRewardFieldWithTheDefault) {
   const auto& f = testing::Reference();

@@ -1,4 +1,4 @@
-// The scenario suite of issue 7: layouts from `bodyspace scene`, planned on the learnt models
+// The scenario suite: layouts from `bodyspace scene`, planned on the learnt models
 // and checked by the cell simulator.
 #include <gtest/gtest.h>
 
