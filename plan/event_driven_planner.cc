@@ -1007,7 +1007,8 @@ class Session {
           } else {
             p.last_failure = Name(b) + " would not reach the empty area: " + by_b.why;
           }
-          // Towards the arm that stays short (a beyond both: a little back towards the middle).
+          // Towards the arm that stays short; when both do, the point stays and the next-nearest
+          // neuron is tried.
           const double shift = std::max(by_a.ok ? 0.0 : by_a.miss, by_b.ok ? 0.0 : by_b.miss);
           if (by_a.ok != by_b.ok) {
             along = std::clamp(along + (by_b.ok ? -1.0 : 1.0) * std::max(shift, 0.01), 0.0, length);
