@@ -21,7 +21,9 @@ std::string Radians(double v) {
 void CheckArm(const Arm& arm, const std::string& source) {
   const std::string where = source + ": arm '" + arm.name() + "'";
   const RobotModel& m = arm.model;
-  constexpr double kTolerance = 1e-9;  // rad
+  // rad: a URDF written with six significant digits (urdfdom's exporter, so the calibrated
+  // descriptions) rounds a limit by up to 5e-6 rad; far below any encoder's resolution.
+  constexpr double kTolerance = 1e-5;
   for (int i = 0; i < RobotModel::kNumJoints; ++i) {
     const std::string& joint = m.joint_names()[i];
     Require(arm.work_lower()[i] >= m.lower()[i] - kTolerance, where,

@@ -201,7 +201,18 @@ WorldAction World::Grasp(int arm, const std::string& object_id,
   o.held_by = arm;
   o.tcp_from_object = world_from_tcp.inverse() * o.world_from_object;
   if (options_.centring_fingers) {
-    // The grooves push the part's axis onto the gripper's (TCP z); along it nothing moves.
+    // The grooves push the part's axis onto the gripper's (TCP z, pointing down the part) and
+    // turn it parallel to it, as two V-grooves closing along a cylinder do; along the axis and
+    // about it nothing moves.
+    Eigen::Matrix3d r = o.tcp_from_object.linear();
+    const Eigen::Vector3d z = -Eigen::Vector3d::UnitZ();
+    Eigen::Vector3d x = r.col(0) - r.col(0).dot(z) * z;
+    if (x.norm() < 1e-9) x = Eigen::Vector3d::UnitX();
+    x.normalize();
+    r.col(0) = x;
+    r.col(1) = z.cross(x);
+    r.col(2) = z;
+    o.tcp_from_object.linear() = r;
     o.tcp_from_object.translation().head<2>().setZero();
     o.world_from_object = world_from_tcp * o.tcp_from_object;
   }

@@ -92,7 +92,7 @@ ArmBelief FitDescriptionToBody(const hw::Arm& described, const learn::BodyModel&
 
 TcpSensor::Reading BeliefTcpSensor::Measure(const hw::Joints& q) const {
   const hw::RobotModel::EndPoints e = arm_.EndPointsInWorld(q);
-  Reading r{e.tcp, e.flange};
+  Reading r{e.tcp, e.flange, e.tool_axis};
   if (correction_ != nullptr) {
     const Eigen::VectorXd c = correction_->Predict(q);
     r.tcp += c.head<3>();

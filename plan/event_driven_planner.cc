@@ -333,10 +333,10 @@ class Session {
     for (int round = 0;; ++round) {
       if (r.status == ReachStatus::kInvalid) break;
       const TcpSensor::Reading m = sensor->Measure(r.q);
-      const Eigen::Vector3d axis = m.flange - m.tcp;
+      const Eigen::Vector3d down = m.Approach();
+      const Eigen::Vector3d axis = -down;
       // The point `lever` down the tool's axis is what must be over the target: a tilted
       // gripper puts a carried part's lower end off the TCP's vertical.
-      const Eigen::Vector3d down = -axis.normalized();
       const Eigen::Vector3d miss =
           target - m.tcp + precision.lever * (-Eigen::Vector3d::UnitZ() - down);
       const double axis_error = std::acos(std::clamp(axis.normalized().z(), -1.0, 1.0));
@@ -371,41 +371,37 @@ class Session {
   }
 
   // Down to `point` from where the arm stands above it, through a point kPreEntry above it
-  // where a carried part is just above a hole's opening, then in steps of kDescentStep, each
-  // corrected from a measurement taken there. One long reach would end as far off as the
-  // model's bias changes over it, and its correction would then move the part sideways at the
-  // bottom of the hole; short steps keep the part on the hole's axis all the way down.
+  // where a carried part is just above a hole's opening, so that the last centimetres (into
+  // the hole, around a fuse) are corrected from a measurement taken right there. The path
+  // between is pulled onto the target's vertical afterwards (StraightenVertical).
   std::optional<ReachResult> Descend(int a, const hw::Joints& from, const Eigen::Vector3d& point,
                                      std::string* why, const ReachPrecision& precision = {}) {
-    auto out = Reach(a, from, point + Eigen::Vector3d(0, 0, kPreEntry), why, true, precision);
-    if (!out) return std::nullopt;
-    const int steps = static_cast<int>(std::ceil(kPreEntry / kDescentStep - 1e-9));
-    for (int s = steps - 1; s >= 0; --s) {
-      const double height = kPreEntry * s / steps;
-      auto at = Reach(a, out->q, point + Eigen::Vector3d(0, 0, height), why, true, precision);
-      if (!at) return std::nullopt;
-      out->joint_path.insert(out->joint_path.end(), at->joint_path.begin() + 1,
-                             at->joint_path.end());
-      out->tcp_path.insert(out->tcp_path.end(), at->tcp_path.begin() + 1, at->tcp_path.end());
-      out->q = at->q;
-      out->measured_miss = at->measured_miss;
-      out->measured_axis_error = at->measured_axis_error;
-      out->steps += at->steps;
-      out->feedback_rounds += at->feedback_rounds;
-    }
-    return out;
+    auto pre = Reach(a, from, point + Eigen::Vector3d(0, 0, kPreEntry), why, true, precision);
+    if (!pre) return std::nullopt;
+    auto at = Reach(a, pre->q, point, why, true, precision);
+    if (!at) return std::nullopt;
+    pre->joint_path.insert(pre->joint_path.end(), at->joint_path.begin() + 1, at->joint_path.end());
+    pre->tcp_path.insert(pre->tcp_path.end(), at->tcp_path.begin() + 1, at->tcp_path.end());
+    pre->q = at->q;
+    pre->measured_miss = at->measured_miss;
+    pre->measured_axis_error = at->measured_axis_error;
+    pre->steps += at->steps;
+    pre->feedback_rounds += at->feedback_rounds;
+    return pre;
   }
   // m: the pre-entry point's height above the final one: a 51 mm fuse's bottom 20 mm above a
   // 25 mm deep hole's opening, so that the simulator's capsule around the part (it reaches the
   // part's radius below its base) stays clear of the stand's top until the part is over the
   // hole within tolerance.
   static constexpr double kPreEntry = hw::kMinApproachHeight;
-  static constexpr double kDescentStep = 0.005;   // m
   static constexpr double kReleaseLift = 0.0005;  // m
   // rad on every joint a simplified path may leave the relaxation's: about 0.1 mm at the TCP
   // on the vertical moves (into holes, around fuses), about 10 mm on the transits between
   // approach points, which only have to stay high (the simulator checks what they pass).
   static constexpr double kPathTolerance = 1e-4;
+  // Into a hole the play left by the pose bounds may be a few tenths of a millimetre: 1e-4 rad
+  // on every joint of a long arm adds up to that between the kept samples.
+  static constexpr double kHolePathTolerance = 2e-5;
   static constexpr double kTransitTolerance = 1e-2;
   // m a carried part's bottom must keep above the tray level of its grasp point in transit:
   // tops of fuses in holes stand 66 mm above the tray, the 51 mm fuses on it lower.
@@ -510,7 +506,7 @@ class Session {
     r.q = q;
     if (lever <= 0.0 || space_.sensor(a) == nullptr) return Measured(a, r);
     const TcpSensor::Reading m = space_.sensor(a)->Measure(q);
-    return m.tcp + lever * ((m.tcp - m.flange).normalized() + Eigen::Vector3d::UnitZ());
+    return m.tcp + lever * (m.Approach() + Eigen::Vector3d::UnitZ());
   }
 
   // Plans home -> part -> target -> home. `target` is where the part's grasp point is to be
@@ -644,7 +640,7 @@ class Session {
     SetJ6(&lift->joint_path, grasp_j6);
     c.actions.push_back({io::StepType::kMove, tail(lift->joint_path), {}});
     c.actions.push_back({io::StepType::kMove, tail(above->joint_path, kTransitTolerance), {}});
-    c.actions.push_back({io::StepType::kMove, tail(at->joint_path), {}});
+    c.actions.push_back({io::StepType::kMove, tail(at->joint_path, kHolePathTolerance), {}});
     c.actions.push_back({io::StepType::kRelease, {}, tcp_target});
     c.actions.push_back({io::StepType::kMove, back(at->joint_path), {}});
     c.actions.push_back({io::StepType::kMove, {space_.arm(a).home()}, {}});
@@ -716,7 +712,7 @@ class Session {
   // body model's Jacobian. Between the descent's corrections the path bends as the model's bias
   // changes along it, which a low-precision model makes a fraction of a millimetre inside a
   // hole. Full below the pre-entry point, blended in over the centimetre above it so that the
-  // move still starts where the transit ended.
+  // move still starts where the transit ended; no sample goes below the target.
   void StraightenVertical(int a, std::vector<hw::Joints>* path, const Eigen::Vector3d& target,
                           double lever) {
     if (space_.sensor(a) == nullptr) return;
@@ -729,8 +725,10 @@ class Session {
       for (int round = 0; round < 3; ++round) {
         const Eigen::Vector3d p = MeasuredAt(a, q, lever);
         const double weight = std::clamp((full_below + kBlend - p.z()) / kBlend, 0.0, 1.0);
+        // Nor below the target: a reach's correction rounds may overshoot the end of a step
+        // downwards before coming back, which in a hole presses the part through its floor.
         const Eigen::Vector3d miss(weight * (target.x() - p.x()), weight * (target.y() - p.y()),
-                                   0.0);
+                                   std::max(0.0, target.z() - p.z()));
         if (miss.norm() < 1e-5) break;
         bodies_[a].Evaluate(q, &outputs, &jacobian);
         const Eigen::Matrix<double, 3, 5> j = jacobian.topLeftCorner<3, 5>();

@@ -1,4 +1,4 @@
-#One gtest executable per source folder(tests / <folder>/*_test.cc), tests discovered by ctest.
+# One gtest executable per source folder (tests/<folder>/*_test.cc), tests discovered by ctest.
 # Benchmarks: tests/bench/<name>_bench.cc -> bodyspace-bench-<name> (Google Benchmark or a
 # main of its own writing JSON); they are built by `make bench`, never run by ctest.
 include(GoogleTest)

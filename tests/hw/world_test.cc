@@ -91,6 +91,10 @@ TEST_F(WorldTest, GraspWithinToleranceCarriesThePart) {
   const Eigen::Vector3d in_tcp = carried.inverse() * w.objects()[i].Bottom();
   EXPECT_NEAR(in_tcp.head<2>().norm(), 0.0, 1e-12);
   EXPECT_NEAR(in_tcp.z(), 0.041, 1e-4);  // the grasp point 41 mm above the bottom, 2 deg tilt
+  // The grooves also turn the part parallel to the gripper, as they close along it: its axis
+  // (up) is the TCP's z (down the part), whatever the tilt at the grasp.
+  const Eigen::Vector3d axis = w.objects()[i].world_from_object.linear().col(2);
+  EXPECT_NEAR((axis + carried.linear().col(2)).norm(), 0.0, 1e-12);
   // A second grasp with a full hand fails; another arm cannot take it either.
   EXPECT_THAT(w.Grasp(0, "fuse2", Down(GraspPoint("fuse2"))).message,
               HasSubstr("already holds fuse1"));

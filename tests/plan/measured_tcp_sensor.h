@@ -12,7 +12,7 @@ class MeasuredTcpSensor : public TcpSensor {
   explicit MeasuredTcpSensor(const hw::Arm& arm) : arm_(arm) {}
   Reading Measure(const hw::Joints& q) const override {
     const hw::RobotModel::EndPoints e = arm_.EndPointsInWorld(q);
-    return {e.tcp, e.flange};
+    return {e.tcp, e.flange, e.tool_axis};
   }
 
  private:
