@@ -151,6 +151,15 @@ bool SimOptions::IsValid(std::string* error) const {
     if (error != nullptr) *error = "max_joint_step must be in (0, 1 deg]";
     return false;
   }
+  for (const auto& [arm, factor] : arm_time_scale) {
+    if (!(factor >= 0.1 && factor <= 10.0)) {
+      if (error != nullptr) {
+        *error =
+            "arm_time_scale[" + arm + "] = " + std::to_string(factor) + ": must be in [0.1, 10]";
+      }
+      return false;
+    }
+  }
   return check(arm_arm_margin, 0.0, 0.5, "arm_arm_margin", "m") &&
          check(arm_object_margin, 0.0, 0.5, "arm_object_margin", "m") &&
          check(arm_table_margin, 0.0, 0.5, "arm_table_margin", "m") &&
@@ -163,25 +172,28 @@ bool SimOptions::IsValid(std::string* error) const {
 }
 
 nlohmann::json SimOptions::ToJson() const {
-  return {{"arm_arm_margin", arm_arm_margin},
-          {"arm_object_margin", arm_object_margin},
-          {"arm_table_margin", arm_table_margin},
-          {"part_object_margin", part_object_margin},
-          {"speed_limit_fraction", speed_limit_fraction},
-          {"check_acceleration", check_acceleration},
-          {"max_joint_step", max_joint_step},
-          {"check_scene_digest", check_scene_digest},
-          {"stated_tcp_tolerance", stated_tcp_tolerance},
-          {"timing_tolerance", timing_tolerance},
-          {"min_gripper_time", min_gripper_time},
-          {"grasp_position_tolerance", world.grasp_position_tolerance},
-          {"grasp_axis_tolerance", world.grasp_axis_tolerance},
-          {"insertion_tolerance", world.insertion_tolerance},
-          {"release_height_tolerance", world.release_height_tolerance},
-          {"release_axis_tolerance", world.release_axis_tolerance},
-          {"put_down_clearance", world.put_down_clearance},
-          {"contact_tolerance", world.contact_tolerance},
-          {"centring_fingers", world.centring_fingers}};
+  nlohmann::json j = {{"arm_arm_margin", arm_arm_margin},
+                      {"arm_object_margin", arm_object_margin},
+                      {"arm_table_margin", arm_table_margin},
+                      {"part_object_margin", part_object_margin},
+                      {"speed_limit_fraction", speed_limit_fraction},
+                      {"check_acceleration", check_acceleration},
+                      {"max_joint_step", max_joint_step},
+                      {"check_scene_digest", check_scene_digest},
+                      {"stated_tcp_tolerance", stated_tcp_tolerance},
+                      {"timing_tolerance", timing_tolerance},
+                      {"min_gripper_time", min_gripper_time},
+                      {"grasp_position_tolerance", world.grasp_position_tolerance},
+                      {"grasp_axis_tolerance", world.grasp_axis_tolerance},
+                      {"insertion_tolerance", world.insertion_tolerance},
+                      {"release_height_tolerance", world.release_height_tolerance},
+                      {"release_axis_tolerance", world.release_axis_tolerance},
+                      {"put_down_clearance", world.put_down_clearance},
+                      {"contact_tolerance", world.contact_tolerance},
+                      {"centring_fingers", world.centring_fingers}};
+  // Only when set: reports of planned-speed runs keep their form.
+  if (!arm_time_scale.empty()) j["arm_time_scale"] = arm_time_scale;
+  return j;
 }
 
 const char* SimStatusName(SimStatus status) {
@@ -352,7 +364,15 @@ SimulationSummary Simulate(const Cell& cell, const io::Scene& scene, const io::P
   }
 
   // ---- The executed timeline. ----------------------------------------------------------------
-  const ExecutedSchedule schedule = ExecuteSchedule(program);
+  std::vector<double> time_scale(program.arms.size(), 1.0);
+  for (const auto& [name, factor] : options.arm_time_scale) {
+    const int p = program.ArmIndex(name);
+    if (p < 0)
+      return mismatch("arm_time_scale names arm \"" + name + "\", which the program lacks");
+    time_scale[p] = factor;
+  }
+  const bool stretched = !options.arm_time_scale.empty();
+  const ExecutedSchedule schedule = ExecuteSchedule(program, time_scale);
   if (!schedule.complete) {
     SimViolation v;
     v.kind = ViolationKind::kDeadlock;
@@ -363,7 +383,7 @@ SimulationSummary Simulate(const Cell& cell, const io::Scene& scene, const io::P
     report.violations.push_back(v);
   }
   report.makespan = schedule.makespan;
-  for (std::size_t p = 0; p < program.arms.size(); ++p) {
+  for (std::size_t p = 0; p < program.arms.size() && !stretched; ++p) {
     for (std::size_t k = 0; k < schedule.steps[p].size(); ++k) {
       const double shift = schedule.Shift(program, static_cast<int>(p), static_cast<int>(k));
       if (std::abs(shift) > options.timing_tolerance) {
@@ -389,10 +409,10 @@ SimulationSummary Simulate(const Cell& cell, const io::Scene& scene, const io::P
     const auto& executed = schedule.steps[tr.program_arm];
     for (std::size_t k = 0; k < executed.size(); ++k) {
       const io::ProgramStep& s = ap.steps[k];
-      const double shift = executed[k].start - s.t_start;
+      const double scale = time_scale[tr.program_arm];
       if (s.type == StepType::kMove) {
         for (std::size_t i = 0; i < s.trajectory.t.size(); ++i) {
-          tr.Add(s.trajectory.t[i] + shift, s.trajectory.q[i]);
+          tr.Add(executed[k].start + scale * (s.trajectory.t[i] - s.t_start), s.trajectory.q[i]);
         }
       } else if (s.type == StepType::kGrasp || s.type == StepType::kRelease) {
         events.push_back({executed[k].start, a, static_cast<int>(k)});
@@ -449,11 +469,11 @@ SimulationSummary Simulate(const Cell& cell, const io::Scene& scene, const io::P
         flush_run();  // the arm is at rest during any other step
         continue;
       }
-      const double shift = executed[k].start - s.t_start;
+      const double scale = time_scale[tr.program_arm];
       bool limit_reported = false;  // one limit violation per step says what is wrong
       for (std::size_t i = 0; i < s.trajectory.t.size(); ++i) {
         const Joints& q = s.trajectory.q[i];
-        const double t = s.trajectory.t[i] + shift;
+        const double t = executed[k].start + scale * (s.trajectory.t[i] - s.t_start);
         if (!(i == 0 && !run_t.empty())) {  // consecutive moves share their boundary sample
           run_t.push_back(t);
           run_q.push_back(q);

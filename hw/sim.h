@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,11 @@ struct SimOptions {
   // 0.2 s to close on a fuse from an opening that clears it.
   double min_gripper_time = 0.2;
   bool record_traces = true;  // keep TCP traces for the figures
+  // Arm name -> factor on its moves', grasps' and releases' durations, in [0.1, 10] (absent:
+  // 1): 2 runs the arm at half the planned speed. The program must stay safe: its interlocks,
+  // not its timing, keep the arms apart (hw/interlock.h). Speed limits are checked on the
+  // stretched motion; waits and interlocks still end when their step has.
+  std::map<std::string, double> arm_time_scale;
   WorldOptions world;
 
   bool IsValid(std::string* error) const;

@@ -4,13 +4,35 @@
 #include <sstream>
 
 namespace bodyspace::hw {
+namespace {
+
+// The step of another arm that holds step `k` of arm `a` (an interlock not yet satisfied, else
+// the wait), as (arm index, step index).
+std::pair<int, int> Holder(const io::Program& program, const ExecutedSchedule& s, int a, int k) {
+  const io::ProgramStep& step = program.arms[a].steps[k];
+  for (const io::ProgramStep::Guard& g : step.after) {
+    const int other = program.ArmIndex(g.arm);
+    if (static_cast<int>(s.steps[other].size()) <= g.step) return {other, g.step};
+  }
+  return {program.ArmIndex(step.wait_arm), step.wait_step};
+}
+int BlockedOn(const io::Program& program, const ExecutedSchedule& s, int a, int k) {
+  return Holder(program, s, a, k).first;
+}
+int AwaitedStep(const io::Program& program, const ExecutedSchedule& s, int a, int k) {
+  return Holder(program, s, a, k).second;
+}
+
+}  // namespace
 
 double ExecutedSchedule::Shift(const io::Program& program, int arm, int step) const {
   return steps[arm][step].start - program.arms[arm].steps[step].t_start;
 }
 
-ExecutedSchedule ExecuteSchedule(const io::Program& program) {
+ExecutedSchedule ExecuteSchedule(const io::Program& program,
+                                 const std::vector<double>& time_scale) {
   const int n = static_cast<int>(program.arms.size());
+  auto scale = [&](int a) { return a < static_cast<int>(time_scale.size()) ? time_scale[a] : 1.0; };
   ExecutedSchedule s;
   s.steps.resize(n);
   std::vector<double> clock(n, 0.0);
@@ -29,13 +51,23 @@ ExecutedSchedule ExecuteSchedule(const io::Program& program) {
         ExecutedStep e;
         e.index = step.index;
         e.start = clock[a];
+        bool guarded = false;
+        for (const io::ProgramStep::Guard& g : step.after) {
+          const auto& theirs = s.steps[program.ArmIndex(g.arm)];
+          if (static_cast<int>(theirs.size()) <= g.step) {
+            guarded = true;  // not ended yet
+            break;
+          }
+          e.start = std::max(e.start, theirs[g.step].end);
+        }
+        if (guarded) break;
         if (step.type == io::StepType::kWait) {
           const int other = program.ArmIndex(step.wait_arm);
           const auto& theirs = s.steps[other];
           if (static_cast<int>(theirs.size()) <= step.wait_step) break;  // not ended yet
           e.end = std::max(e.start, theirs[step.wait_step].end);
         } else {
-          e.end = e.start + step.Duration();
+          e.end = e.start + scale(a) * step.Duration();
         }
         clock[a] = e.end;
         done.push_back(e);
@@ -64,19 +96,19 @@ ExecutedSchedule ExecuteSchedule(const io::Program& program) {
     seen_at[a] = static_cast<int>(chain.size());
     const int k = static_cast<int>(s.steps[a].size());
     chain.emplace_back(a, k);
-    a = program.ArmIndex(program.arms[a].steps[k].wait_arm);
+    a = BlockedOn(program, s, a, k);
   }
   s.cycle.assign(chain.begin() + seen_at[a], chain.end());
   std::ostringstream m;
   m << "deadlock: ";
   for (std::size_t i = 0; i < s.cycle.size(); ++i) {
     const auto [arm, step] = s.cycle[i];
-    const io::ProgramStep& w = program.arms[arm].steps[step];
-    const int other = program.ArmIndex(w.wait_arm);
+    const int other = BlockedOn(program, s, arm, step);
+    const int awaited = AwaitedStep(program, s, arm, step);
     const int other_at = static_cast<int>(s.steps[other].size());
     m << (i ? "; " : "") << program.arms[arm].name << " step " << step << " waits for "
-      << w.wait_arm << " step " << w.wait_step << ", but " << w.wait_arm << " is held at its step "
-      << other_at;
+      << program.arms[other].name << " step " << awaited << ", but " << program.arms[other].name
+      << " is held at its step " << other_at;
     const double stuck =
         s.steps[arm].empty() ? program.arms[arm].steps.front().t_start : s.steps[arm].back().end;
     s.deadlock_time = std::max(s.deadlock_time, stuck);

@@ -34,7 +34,12 @@ struct ExecutedSchedule {
 };
 
 // Runs the timeline of `program` (validated by io's reader). An arm's first step starts at
-// its t_start (an arm may start late); afterwards each step starts when the previous one ends.
-ExecutedSchedule ExecuteSchedule(const io::Program& program);
+// its t_start (an arm may start late); afterwards each step starts when the previous one ends
+// and every step of another arm its interlocks ("after") name has ended.
+// `time_scale` (per program arm, empty: all 1) stretches an arm's moves, grasps and releases:
+// 2 is an arm running at half the planned speed (a lower monitor speed on its pendant, a
+// slower controller), which a program must survive without relying on the planned timing.
+ExecutedSchedule ExecuteSchedule(const io::Program& program,
+                                 const std::vector<double>& time_scale = {});
 
 }  // namespace bodyspace::hw

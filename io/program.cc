@@ -112,6 +112,11 @@ ProgramStep StepFromJson(const JsonFields& f, const std::string& source) {
   step.t_end = f.Number("t_end");
   // A field of another type is a mistake (e.g. a move that names an object), not an extension.
   const auto& own = OwnFields(step.type);
+  if (f.Has("after")) {
+    for (const JsonFields& g : f.Array("after")) {
+      step.after.push_back({g.String("arm"), g.Int("step")});
+    }
+  }
   for (const char* key : {"trajectory", "object", "hole", "tcp", "for"}) {
     const bool belongs = std::find(own.begin(), own.end(), key) != own.end();
     if (!belongs && f.Has(key)) {
@@ -195,10 +200,13 @@ void ValidateArm(const Program& program, int a, const std::string& source) {
     if (s.t_end < s.t_start) {
       Fail(source, at + ".t_end", Num(s.t_end) + " s is before t_start " + Num(s.t_start) + " s");
     }
-    if (i > 0 && std::abs(s.t_start - arm.steps[i - 1].t_end) > kProgramTimeTolerance) {
+    // An interlocked step may start later: the arm stands still until its interlocks allow.
+    const double gap = i > 0 ? s.t_start - arm.steps[i - 1].t_end : 0.0;
+    if (i > 0 &&
+        (gap < -kProgramTimeTolerance || (gap > kProgramTimeTolerance && s.after.empty()))) {
       Fail(source, at + ".t_start",
            Num(s.t_start) + " s, but the previous step ends at " + Num(arm.steps[i - 1].t_end) +
-               " s (an arm's steps are contiguous)");
+               " s (an arm's steps are contiguous, unless a step waits for its interlocks)");
     }
     switch (s.type) {
       case StepType::kMove: {
@@ -280,6 +288,24 @@ void ValidateArm(const Program& program, int a, const std::string& source) {
                    std::to_string(n) + ")");
         }
         break;
+      }
+    }
+    std::set<std::string> guarded;
+    for (std::size_t g = 0; g < s.after.size(); ++g) {
+      const std::string gat = at + ".after[" + std::to_string(g) + "]";
+      const int other = program.ArmIndex(s.after[g].arm);
+      if (other < 0) {
+        Fail(source, gat + ".arm", "\"" + s.after[g].arm + "\" is not an arm of the program");
+      }
+      if (other == a) Fail(source, gat + ".arm", "a step cannot wait for its own arm");
+      if (!guarded.insert(s.after[g].arm).second) {
+        Fail(source, gat + ".arm", "a second interlock on " + s.after[g].arm + " (keep the later)");
+      }
+      const int n = static_cast<int>(program.arms[other].steps.size());
+      if (s.after[g].step < 0 || s.after[g].step >= n) {
+        Fail(source, gat + ".step",
+             std::to_string(s.after[g].step) + " is not a step of " + s.after[g].arm + " (it has " +
+                 std::to_string(n) + ")");
       }
     }
   }
@@ -409,6 +435,14 @@ json ProgramToJson(const Program& program) {
           js["for"] = {{"arm", s.wait_arm}, {"step", s.wait_step}};
           break;
       }
+      // Omitted when empty: programs without interlocks keep their text (and digests).
+      if (!s.after.empty()) {
+        json guards = json::array();
+        for (const ProgramStep::Guard& g : s.after) {
+          guards.push_back({{"arm", g.arm}, {"step", g.step}});
+        }
+        js["after"] = guards;
+      }
       ja["steps"].push_back(js);
     }
     j["arms"].push_back(ja);
@@ -442,7 +476,7 @@ void WriteProgramText(std::ostream& out, const Program& program) {
       out << (i ? ",\n" : "\n") << "      {\"index\": " << js["index"].dump()
           << ", \"type\": " << js["type"].dump() << ", \"t_start\": " << js["t_start"].dump()
           << ", \"t_end\": " << js["t_end"].dump();
-      for (const char* key : {"object", "hole", "tcp", "for"}) {
+      for (const char* key : {"object", "hole", "tcp", "for", "after"}) {
         if (js.contains(key)) out << ", \"" << key << "\": " << js[key].dump();
       }
       if (js.contains("trajectory")) {

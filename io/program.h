@@ -24,7 +24,14 @@ namespace bodyspace::io {
 //         "tcp": [x, y, z]},
 //        {"index": 2, "type": "release", ..., "object": "fuse3", "hole": "stand1/h2", "tcp":
 //        [...]},
-//        {"index": 3, "type": "wait", ..., "for": {"arm": "tx90l", "step": 7}}]}]}
+//        {"index": 3, "type": "wait", ..., "for": {"arm": "tx90l", "step": 7}},
+//        {"index": 4, "type": "move", ..., "after": [{"arm": "tx90l", "step": 9}], ...}]}]}
+//
+// "after" (optional on any step) is an interlock: the step starts only once the named step of
+// the other arm has ended. A wait says where the arm idles; an interlock says what a step
+// must not overlap, whatever the arms' speeds (hw/interlock.h adds one for every pair of steps
+// of different arms whose swept volumes come too close, so that no arm-arm clearance rests on
+// timing alone).
 //
 // SI units: seconds from the program's start, radians, metres in the world frame. Between two
 // trajectory samples the arm moves linearly in joint space (the simulator's and the
@@ -71,6 +78,13 @@ struct ProgramStep {
   // kWait: the wait ends when step `wait_step` of arm `wait_arm` has ended.
   std::string wait_arm;
   int wait_step = 0;
+  // Interlocks (any type): the step starts when every named step of another arm has ended.
+  struct Guard {
+    std::string arm;
+    int step = 0;
+    bool operator==(const Guard&) const = default;
+  };
+  std::vector<Guard> after;
 
   double Duration() const { return t_end - t_start; }
 };
@@ -106,12 +120,14 @@ std::string SceneDigest(const Scene& scene);
 // Validated conversion. The reader checks the format tag, the cell name, the digest (64 hex
 // digits), arms (non-empty, unique names), joint names (six, unique), finite numbers, and per
 // arm: step indices 0, 1, ... in order, known types with exactly their fields, times
-// 0 <= t_start <= t_end, steps contiguous (each starts where the previous ended), moves with
+// 0 <= t_start <= t_end, steps contiguous (each starts where the previous ended; a step with
+// interlocks may start later, the arm standing still until then), moves with
 // t_end > t_start and at least two samples from t_start to t_end in strictly increasing time,
 // no joint moving more than kMaxJointStep between two samples, every move starting where the
 // arm stands (home or the previous move's end: the arm is still during grasp, release and
 // wait), grasp/release naming an object and a TCP, a release's hole either null (tray) or a
-// hole name "<stand>/h<k>", and waits naming another arm of the program and one of its steps.
+// hole name "<stand>/h<k>", waits and interlocks ("after") naming another arm of the program
+// and one of its steps (at most one interlock per other arm).
 // Errors name `source` and the field, e.g.
 // "program.json: arms[1].steps[4].trajectory.q[17]: joint j2 moves 1.4 deg since the
 // previous sample (at most 1 deg)".
