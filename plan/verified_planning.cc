@@ -4,6 +4,8 @@
 #include <chrono>
 #include <sstream>
 
+#include "io/error.h"
+
 namespace bodyspace::plan {
 
 bool VerifiedPlanningOptions::IsValid(std::string* error) const {
@@ -33,6 +35,32 @@ const SubTask* ViolatingSubTask(const PlanResult& plan, const io::SimViolation& 
   return nullptr;
 }
 
+namespace {
+
+// Every arm-arm conflict of the plan gets its interlock before the simulator judges it, so that
+// the program verified is the one emitted, and it stays safe whatever the arms' speeds. The
+// sub-tasks follow a retimed program.
+void InterlockProgram(const hw::Cell& cell, const io::Scene& scene, const hw::SimOptions& sim,
+                      PlanResult* plan, hw::InterlockSummary* summary) {
+  hw::InterlockOptions o;
+  o.margin = sim.arm_arm_margin;
+  o.max_joint_step = sim.max_joint_step;
+  try {
+    plan->program = hw::AddInterlocks(cell, scene, plan->program, o, summary);
+  } catch (const Error&) {
+    return;  // a program that does not run as it is: the simulator says why
+  }
+  for (SubTask& t : plan->sub_tasks) {
+    const io::ArmProgram* ap = plan->program.Find(t.arm_name);
+    if (ap == nullptr || t.last_step >= static_cast<int>(ap->steps.size())) continue;
+    t.t_start = ap->steps[t.first_step].t_start;
+    t.t_end = ap->steps[t.last_step].t_end;
+  }
+  plan->makespan = plan->program.Makespan();
+}
+
+}  // namespace
+
 VerifiedPlan VerifyByReplanning(const hw::Cell& cell, const io::Scene& scene,
                                 const hw::SimOptions& sim_options, int max_attempts,
                                 const Replanner& solve, bool start_conservative,
@@ -50,6 +78,7 @@ VerifiedPlan VerifyByReplanning(const hw::Cell& cell, const io::Scene& scene,
       out.plan = std::move(plan);
       break;
     }
+    InterlockProgram(cell, scene, sim_options, &plan, &record.interlocks);
     hw::SimulationSummary sim = hw::Simulate(cell, scene, plan.program, sim_options);
     record.verdict = sim.BriefReport();
     const bool ok = sim.ok();

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "hw/interlock.h"
 #include "hw/sim.h"
 #include "io/scene.h"
 #include "plan/assembly_planner.h"
@@ -53,8 +54,9 @@ struct VerifiedPlanningOptions {
 
 struct VerificationAttempt {
   bool serialised = false;
-  std::string verdict;   // the simulator's brief report
-  std::string excluded;  // the sub-task dropped after it ("<arm>:<part>"), if any
+  hw::InterlockSummary interlocks;  // what AddInterlocks did to the attempt's program
+  std::string verdict;              // the simulator's brief report
+  std::string excluded;             // the sub-task dropped after it ("<arm>:<part>"), if any
 };
 
 struct VerifiedPlan {
