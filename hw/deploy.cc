@@ -1,17 +1,22 @@
-#include "io/deploy.h"
+#include "hw/deploy.h"
 
 #include <unistd.h>
 
 #include <sstream>
 
+#include "hw/cell.h"
+#include "hw/val3_export.h"
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/manifest.h"
 #include "io/program.h"
 #include "io/val3_writer.h"
 
-namespace bodyspace::io {
+namespace bodyspace::hw {
 namespace fs = std::filesystem;
+using io::ArmProgram;
+using io::Manifest;
+using io::Program;
 
 bool DeployOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& what) {
@@ -23,6 +28,13 @@ bool DeployOptions::IsValid(std::string* error) const {
   if (to_dir.empty()) return fail("to: name the directory that plays usr/usrapp/");
   if (speed_percent && !(*speed_percent > 0.0 && *speed_percent <= 100.0)) {
     return fail("speed_percent: must be in (0, 100]");
+  }
+  if (gripper_output && !io::IsCs8OutputLink(*gripper_output)) {
+    return fail("gripper_output: \"" + *gripper_output + "\" is no CS8 output (<board>\\%Q<n>)");
+  }
+  if (part_present_input && !io::IsCs8InputLink(*part_present_input)) {
+    return fail("part_present_input: \"" + *part_present_input +
+                "\" is no CS8 input (<board>\\%I<n>)");
   }
   return true;
 }
@@ -43,9 +55,15 @@ std::string DeploySummary::TransferSteps() const {
     << "     with the SRS transfer manager, or from a USB stick at the pendant.\n"
     << "  2. At the pendant: Application manager > VAL3 applications > +Disk > " << application
     << " (load).\n"
-    << "  3. Check in " << application << ".dtx the I/O links (gripper, step counter, peer\n"
-    << "     inputs) against the cell's wiring, the tool tGripper and mNom (" << speed_percent
-    << " %);\n     run at a low monitor speed first.\n";
+    << "  3. Check in " << application << ".dtx the I/O links against the wiring: gripper valve "
+    << io.gripper_output << ",\n     part present " << io.part_present_input << ", step counter "
+    << io::BlockLink(io.step_outputs, 0, true) << "..";
+  for (const auto& [peer, block] : io.peer_inputs) {
+    s << ", " << peer << "'s counter " << io::BlockLink(block, 0, false) << "..";
+  }
+  s << ";\n     the tool tGripper and mBlend / mStop / mLine (" << speed_percent << " %); "
+    << linear_moves << " movel points (pS*) to touch up;\n"
+    << "     run at a low monitor speed first.\n";
   if (!other_arms.empty()) {
     s << "  4. The plan also drives ";
     for (std::size_t i = 0; i < other_arms.size(); ++i) s << (i ? ", " : "") << other_arms[i];
@@ -69,8 +87,8 @@ DeploySummary RunDeploy(const DeployOptions& options) {
                 ": missing: not a plan artifact, or a plan that did not verify");
   }
   // The hashes in the manifest guard against a program edited or cut short since planning.
-  const Manifest manifest = ReadAndVerifyArtifact(plan, "plan");
-  const Program program = ReadProgram((plan / "program.json").string());
+  const Manifest manifest = io::ReadAndVerifyArtifact(plan, "plan");
+  const Program program = io::ReadProgram((plan / "program.json").string());
   if (program.Find(options.arm) == nullptr) {
     std::string arms;
     for (const ArmProgram& a : program.arms) arms += (arms.empty() ? "" : ", ") + a.name;
@@ -78,19 +96,46 @@ DeploySummary RunDeploy(const DeployOptions& options) {
                 "\" (the plan has: " + arms + ")");
   }
 
-  Val3Options val3;
+  Val3ExportOptions export_options;
   if (options.speed_percent) {
-    val3.speed_percent = *options.speed_percent;
+    export_options.speed_percent = *options.speed_percent;
   } else if (manifest.producer.options.contains("speed_override") &&
              manifest.producer.options["speed_override"].is_number()) {
-    val3.speed_percent = 100.0 * manifest.producer.options["speed_override"].get<double>();
+    export_options.speed_percent =
+        100.0 * manifest.producer.options["speed_override"].get<double>();
   }
-  const std::map<std::string, std::string> files = Val3Application(program, options.arm, val3);
+  std::string cell_path = options.cell_path;
+  for (const io::ManifestInput& in : manifest.inputs) {
+    if (cell_path.empty() && in.role == "cell") cell_path = in.path;
+  }
+  if (cell_path.empty()) cell_path = io::ReferenceCellPath();
+  const Cell cell = Cell::Load(cell_path);
+  if (cell.description().name != program.cell) {
+    throw Error(cell_path + ": cell \"" + cell.description().name + "\", but the plan is for \"" +
+                program.cell + "\" (pass --cell)");
+  }
+  std::vector<std::string> arms;
+  for (const ArmProgram& a : program.arms) arms.push_back(a.name);
+  const io::ArmDescription& description = cell.description().Arm(options.arm);
+  io::ControllerIo wiring = description.controller_io ? *description.controller_io
+                                                      : io::DefaultControllerIo(arms, options.arm);
+  if (options.gripper_output) wiring.gripper_output = *options.gripper_output;
+  if (options.part_present_input) wiring.part_present_input = *options.part_present_input;
+  if (options.step_outputs) wiring.step_outputs = *options.step_outputs;
+  for (const auto& [peer, block] : options.peer_inputs) wiring.peer_inputs[peer] = block;
+  if (!io::CheckControllerIo(wiring, arms, options.arm, 16, &error)) {
+    throw Error("invalid wiring: " + error);
+  }
+  export_options.io_overrides[options.arm] = wiring;
+  const io::Val3Options val3 = Val3OptionsFor(cell, program, export_options);
+  const std::map<std::string, std::string> files = io::Val3Application(program, options.arm, val3);
 
   DeploySummary summary;
   summary.arm = options.arm;
-  summary.application = Val3ApplicationName(options.arm);
+  summary.application = io::Val3ApplicationName(options.arm);
   summary.speed_percent = val3.speed_percent;
+  summary.io = wiring;
+  summary.linear_moves = static_cast<int>(val3.arms.at(options.arm).linear_moves.size());
   for (const ArmProgram& a : program.arms) {
     if (a.name != options.arm) summary.other_arms.push_back(a.name);
   }
@@ -103,15 +148,15 @@ DeploySummary RunDeploy(const DeployOptions& options) {
   if (ec) throw Error(to.string() + ": cannot create directory: " + ec.message());
 
   // Staged beside its final place so that the rename is atomic (same file system).
-  const fs::path staging = TemporarySibling(summary.folder);
+  const fs::path staging = io::TemporarySibling(summary.folder);
   try {
     fs::create_directories(staging);
     for (const auto& [name, content] : files) {
-      WriteFileAtomic(staging / name, content);
+      io::WriteFileAtomic(staging / name, content);
       summary.files.push_back(name);
     }
     if (fs::exists(summary.folder)) {
-      const fs::path old = TemporarySibling(summary.folder);
+      const fs::path old = io::TemporarySibling(summary.folder);
       fs::rename(summary.folder, old);
       fs::rename(staging, summary.folder);
       fs::remove_all(old);
@@ -128,4 +173,4 @@ DeploySummary RunDeploy(const DeployOptions& options) {
   return summary;
 }
 
-}  // namespace bodyspace::io
+}  // namespace bodyspace::hw

@@ -142,6 +142,19 @@ CellDescription CellDescriptionFromJson(const json& j, const std::string& source
     if (a.Has("deviations")) arm.deviation = ArmDeviationFromJson(a.Child("deviations"));
     cell.arms.push_back(arm);
   }
+  // The wiring names the other arms, so it is read once every arm is known.
+  for (std::size_t i = 0; i < arms.size(); ++i) {
+    if (!arms[i].Has("controller_io")) continue;
+    ArmDescription& arm = cell.arms[i];
+    const std::string where = arms[i].path() + ".controller_io";
+    arm.controller_io =
+        ControllerIoFromJson(arms[i].raw().at("controller_io"),
+                             DefaultControllerIo(cell.ArmNames(), arm.name), source, where);
+    std::string error;
+    if (!CheckControllerIo(*arm.controller_io, cell.ArmNames(), arm.name, 16, &error)) {
+      throw Error(source + ": " + where + ": " + error);
+    }
+  }
 
   if (f.Has("tray")) {
     const JsonFields t = f.Child("tray");
@@ -233,6 +246,7 @@ json CellDescriptionToJson(const CellDescription& cell) {
                 {"working_range",
                  {{"lower", VecToJson<6>(a.work_lower)}, {"upper", VecToJson<6>(a.work_upper)}}}};
     if (a.deviation) arm["deviations"] = ArmDeviationToJson(*a.deviation);
+    if (a.controller_io) arm["controller_io"] = ControllerIoToJson(*a.controller_io);
     j["arms"].push_back(arm);
   }
   j["tray"] = {{"min_xy", {cell.tray.min_xy.x(), cell.tray.min_xy.y()}},

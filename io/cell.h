@@ -10,6 +10,7 @@
 
 #include "io/arm_deviation.h"
 #include "io/catalogue.h"
+#include "io/controller_io.h"
 
 namespace bodyspace::io {
 
@@ -29,6 +30,8 @@ struct ArmDescription {
   // How the arm as built differs from the URDF and the base above; absent: the arm is its
   // description. Only the simulated cell's judges (simulator, babbling, rendering) read it.
   std::optional<ArmDeviation> deviation;
+  // How its controller is wired (io/controller_io.h); absent: DefaultControllerIo.
+  std::optional<ControllerIo> controller_io;
 
   Eigen::Isometry3d WorldFromBase() const;
 };

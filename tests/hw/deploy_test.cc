@@ -1,8 +1,10 @@
-#include "io/deploy.h"
+#include "hw/deploy.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "hw/cell.h"
+#include "hw/val3_export.h"
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/manifest.h"
@@ -11,14 +13,17 @@
 #include "tests/io/program_fixture.h"
 #include "tests/io/test_dir.h"
 
-namespace bodyspace::io {
+namespace bodyspace::hw {
 namespace {
 namespace fs = std::filesystem;
+using namespace bodyspace::io;
 using ::testing::HasSubstr;
 
 // rx130b makes one move; tx90l waits for it.
 Program SmallProgram() {
   Program p = bodyspace::testing::TwoArmsAtHome('b');
+  // The reference cell's joint names (the tool comes from its URDFs).
+  for (ArmProgram& a : p.arms) a.joint_names = Cell::Load().arm(a.name).model.joint_names();
   ProgramStep move;
   move.index = 0;
   move.type = StepType::kMove;
@@ -65,9 +70,10 @@ TEST(Deploy, LaysOutTheApplicationAsUsrappHoldsIt) {
   EXPECT_EQ(s.folder, fs::path(dir / "usrapp") / "bsRx130b");
   EXPECT_DOUBLE_EQ(s.speed_percent, 40.0);  // the plan's speed override
   // Exactly the writer's files: the project, its data and the four programs, nothing else.
-  Val3Options v;
+  Val3ExportOptions v;
   v.speed_percent = 40.0;
-  const auto expected = Val3Application(program, "rx130b", v);
+  const auto expected =
+      Val3Application(program, "rx130b", Val3OptionsFor(Cell::Load(), program, v));
   int count = 0;
   for (const auto& e : fs::directory_iterator(s.folder)) {
     ++count;
@@ -75,13 +81,14 @@ TEST(Deploy, LaysOutTheApplicationAsUsrappHoldsIt) {
     ASSERT_TRUE(expected.count(name)) << name;
     EXPECT_EQ(ReadFile(e.path()), expected.at(name));
   }
-  EXPECT_EQ(count, 6);
+  EXPECT_EQ(count, 8);
   for (const char* f : {"bsRx130b.pjx", "bsRx130b.dtx", "start.pgx", "stop.pgx"}) {
     EXPECT_TRUE(fs::exists(s.folder / f)) << f;
   }
   // Every file the project names is in the folder.
   const std::string pjx = ReadFile(s.folder / "bsRx130b.pjx");
-  for (const char* f : {"start.pgx", "stop.pgx", "setStep.pgx", "waitPeer.pgx", "bsRx130b.dtx"}) {
+  for (const char* f : {"start.pgx", "stop.pgx", "setStep.pgx", "readPeer.pgx", "waitPeer.pgx",
+                        "fail.pgx", "bsRx130b.dtx"}) {
     EXPECT_THAT(pjx, HasSubstr(std::string("file=\"") + f + "\""));
   }
   EXPECT_THAT(s.TransferSteps(), HasSubstr("/usr/usrapp/"));
@@ -102,6 +109,38 @@ TEST(Deploy, RefusesToOverwriteUnlessTold) {
   o.speed_percent = 10.0;
   const DeploySummary s = RunDeploy(o);
   EXPECT_THAT(ReadFile(s.folder / "bsRx130b.dtx"), HasSubstr("vel=\"10\""));
+}
+
+TEST(Deploy, FlagsOverrideTheCellsWiring) {
+  testing::TestDir dir;
+  DeployOptions o = Options(dir, WritePlan(dir, SmallProgram()));
+  const DeploySummary defaults = RunDeploy(o);
+  const std::string dtx = ReadFile(defaults.folder / "bsRx130b.dtx");
+  // The reference cell has no controller_io: the default CS8 wiring.
+  EXPECT_THAT(dtx, HasSubstr("ioLink=\"BasicIO-1\\%Q0\""));
+  EXPECT_THAT(dtx, HasSubstr("link=\"BasicIO-2\\%Q15\""));
+  EXPECT_THAT(dtx, HasSubstr("link=\"BasicIO-2\\%I15\""));
+  o.overwrite = true;
+  o.gripper_output = "BasicIO-1\\%Q3";
+  o.part_present_input = "BasicIO-1\\%I5";
+  o.step_outputs = IoBlock{"FIO-1", 8};
+  o.peer_inputs["tx90l"] = IoBlock{"FIO-1", 16};
+  const DeploySummary s = RunDeploy(o);
+  const std::string changed = ReadFile(s.folder / "bsRx130b.dtx");
+  EXPECT_THAT(changed, HasSubstr("ioLink=\"BasicIO-1\\%Q3\""));
+  EXPECT_THAT(changed, HasSubstr("link=\"BasicIO-1\\%I5\""));
+  EXPECT_THAT(changed, HasSubstr("link=\"FIO-1\\%Q8\""));
+  EXPECT_THAT(changed, HasSubstr("link=\"FIO-1\\%Q23\""));
+  EXPECT_THAT(changed, HasSubstr("link=\"FIO-1\\%I31\""));
+  EXPECT_THAT(s.TransferSteps(), HasSubstr("FIO-1\\%Q8"));
+  // Wiring that cannot be: the peer's counter on the part-present input.
+  o.peer_inputs["tx90l"] = IoBlock{"BasicIO-1", 0};
+  o.part_present_input = "BasicIO-1\\%I3";
+  EXPECT_THAT([&] { RunDeploy(o); }, ::testing::ThrowsMessage<Error>(HasSubstr("used twice")));
+  o.gripper_output = "BasicIO-1\\%O0";
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("no CS8 output"));
 }
 
 TEST(Deploy, ValidatesThePlan) {
@@ -130,4 +169,4 @@ TEST(Deploy, ValidatesThePlan) {
 }
 
 }  // namespace
-}  // namespace bodyspace::io
+}  // namespace bodyspace::hw
