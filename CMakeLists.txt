@@ -56,6 +56,8 @@ find_package(urdfdom REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# yaml-cpp 0.7 (Debian libyaml-cpp-dev): the ROS trajectory YAML (io/ros_trajectory_writer.h).
+find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(Threads REQUIRED)

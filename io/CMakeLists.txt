@@ -1,6 +1,6 @@
 # io: file formats, manifests, atomic writers, the stage scaffolding. The bottom of the stack.
 bodyspace_folder_library(io DEPS Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11
-                         spdlog::spdlog OpenSSL::Crypto SQLite::SQLite3 bodyspace_pcl ${OpenCV_LIBS})
+                         spdlog::spdlog yaml-cpp OpenSSL::Crypto SQLite::SQLite3 bodyspace_pcl ${OpenCV_LIBS})
 target_compile_definitions(bodyspace_io PRIVATE
   BODYSPACE_DEFAULT_DATA_DIR="${BODYSPACE_DATA_DIR}")
 # The code version of every manifest, from `git describe` at build (not configure) time.

@@ -1,10 +1,11 @@
 #include "io/ros_trajectory_writer.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <optional>
-#include <regex>
 #include <sstream>
 
 #include "io/atomic_file.h"
@@ -44,23 +45,19 @@ ProgramJoints StateAt(const ArmProgram& arm, double t) {
   return q;
 }
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s << std::setprecision(17) << v;
-  return s.str();
+// ROS time: nanoseconds rounded, so a round trip is exact to 1 ns.
+void EmitTime(YAML::Emitter& out, double t, RosVersion version) {
+  const long long ns = std::llround(t * 1e9);
+  const bool ros1 = version == RosVersion::kRos1;
+  out << YAML::Flow << YAML::BeginMap << YAML::Key << (ros1 ? "secs" : "sec") << YAML::Value
+      << ns / 1000000000LL << YAML::Key << (ros1 ? "nsecs" : "nanosec") << YAML::Value
+      << ns % 1000000000LL << YAML::EndMap;
 }
 
-std::string List(const std::vector<double>& v) {
-  std::string s = "[";
-  for (std::size_t k = 0; k < v.size(); ++k) s += (k ? ", " : "") + Num(v[k]);
-  return s + "]";
-}
-
-// ROS time as {secs, nsecs}; nanoseconds are rounded, so a round trip is exact to 1 ns.
-std::string Time(double t) {
-  long long ns = std::llround(t * 1e9);
-  return "{secs: " + std::to_string(ns / 1000000000LL) +
-         ", nsecs: " + std::to_string(ns % 1000000000LL) + "}";
+void EmitList(YAML::Emitter& out, const std::vector<double>& v) {
+  out << YAML::Flow << YAML::BeginSeq;
+  for (double x : v) out << x;
+  out << YAML::EndSeq;
 }
 
 }  // namespace
@@ -72,7 +69,7 @@ std::vector<RosJointTrajectory> RosMoves(const Program& program, const std::stri
   for (const ProgramStep& s : ap->steps) {
     if (s.type != StepType::kMove) continue;
     RosJointTrajectory m;
-    m.stamp = s.t_start;
+    m.program_time = s.t_start;
     m.joint_names = ap->joint_names;
     for (std::size_t k = 0; k < s.trajectory.t.size(); ++k) {
       RosJointTrajectory::Point p;
@@ -90,7 +87,9 @@ RosJointTrajectory RosCombined(const Program& program) {
   RosJointTrajectory m;
   std::vector<double> times = {0.0};
   for (const ArmProgram& arm : program.arms) {
-    for (const std::string& j : arm.joint_names) m.joint_names.push_back(arm.name + "/" + j);
+    for (const std::string& j : arm.joint_names) {
+      m.joint_names.push_back(CombinedJointName(arm.name, j));
+    }
     for (const ProgramStep& s : arm.steps) {
       times.push_back(s.t_start);
       times.push_back(s.t_end);
@@ -125,125 +124,201 @@ RosJointTrajectory RosCombined(const Program& program) {
   return m;
 }
 
-std::string RosTrajectoryToYaml(const RosJointTrajectory& m, const std::string& comment) {
-  std::ostringstream s;
-  s << "# trajectory_msgs/JointTrajectory: " << comment << "\n";
-  s << "header:\n  frame_id: \"" << m.frame_id << "\"\n  stamp: " << Time(m.stamp) << "\n";
-  s << "joint_names: [";
-  for (std::size_t k = 0; k < m.joint_names.size(); ++k) {
-    s << (k ? ", " : "") << "\"" << m.joint_names[k] << "\"";
-  }
-  s << "]\npoints:\n";
-  for (const auto& p : m.points) {
-    s << "  - positions: " << List(p.positions) << "\n    velocities: " << List(p.velocities)
-      << "\n    time_from_start: " << Time(p.time_from_start) << "\n";
-  }
-  return s.str();
+const char* RosVersionName(RosVersion version) {
+  return version == RosVersion::kRos1 ? "ros1" : "ros2";
 }
 
-RosJointTrajectory RosTrajectoryFromYaml(const std::string& text, const std::string& source) {
-  RosJointTrajectory m;
-  std::istringstream in(text);
-  std::string line;
-  int number = 0;
-  const std::regex time_re(R"(\{secs: (-?\d+), nsecs: (\d+)\})");
-  auto fail = [&](const std::string& what) {
-    throw Error(source + ":" + std::to_string(number) + ": " + what);
+std::string CombinedJointName(const std::string& arm, const std::string& joint) {
+  return arm + "_" + joint;
+}
+
+std::string RosTrajectoryToYaml(const RosJointTrajectory& m, RosVersion version,
+                                const std::string& comment) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::Comment("trajectory_msgs/JointTrajectory (" + std::string(RosVersionName(version)) +
+                       "): " + comment);
+  out << YAML::BeginMap << YAML::Key << "header" << YAML::Value << YAML::BeginMap;
+  if (version == RosVersion::kRos1) out << YAML::Key << "seq" << YAML::Value << 0;
+  out << YAML::Key << "stamp" << YAML::Value;
+  EmitTime(out, 0.0, version);
+  out << YAML::Key << "frame_id" << YAML::Value << YAML::DoubleQuoted << m.frame_id << YAML::EndMap;
+  out << YAML::Key << "joint_names" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (const std::string& n : m.joint_names) out << YAML::DoubleQuoted << n;
+  out << YAML::EndSeq;
+  out << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
+  for (const auto& p : m.points) {
+    out << YAML::BeginMap << YAML::Key << "positions" << YAML::Value;
+    EmitList(out, p.positions);
+    out << YAML::Key << "velocities" << YAML::Value;
+    EmitList(out, p.velocities);
+    // The message's other per-point fields, empty as the controller expects them.
+    out << YAML::Key << "accelerations" << YAML::Value << YAML::Flow << YAML::BeginSeq
+        << YAML::EndSeq << YAML::Key << "effort" << YAML::Value << YAML::Flow << YAML::BeginSeq
+        << YAML::EndSeq;
+    out << YAML::Key << "time_from_start" << YAML::Value;
+    EmitTime(out, p.time_from_start, version);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  if (!out.good()) throw Error("ROS writer: " + out.GetLastError());
+  return std::string(out.c_str()) + "\n";
+}
+
+RosJointTrajectory RosTrajectoryFromYaml(const std::string& text, const std::string& source,
+                                         RosVersion* version_out) {
+  auto fail = [&](const std::string& where, const std::string& what) -> void {
+    throw Error(source + ": " + where + ": " + what);
   };
-  auto parse_time = [&](const std::string& v) {
-    std::smatch t;
-    if (!std::regex_match(v, t, time_re)) fail("expected {secs: S, nsecs: N}, got " + v);
-    return std::stoll(t[1]) + std::stoll(t[2]) * 1e-9;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error(source + ": not YAML: " + e.what());
+  }
+  if (!root.IsMap()) fail("(top)", "expected a JointTrajectory mapping");
+  for (const char* key : {"header", "joint_names", "points"}) {
+    if (!root[key]) fail(key, "missing");
+  }
+  const YAML::Node stamp = root["header"]["stamp"];
+  if (!stamp || !stamp.IsMap()) fail("header.stamp", "missing");
+  const RosVersion version = stamp["secs"] ? RosVersion::kRos1 : RosVersion::kRos2;
+  const bool ros1 = version == RosVersion::kRos1;
+  auto time = [&](const YAML::Node& n, const std::string& where) {
+    const char* s = ros1 ? "secs" : "sec";
+    const char* ns = ros1 ? "nsecs" : "nanosec";
+    if (!n.IsMap() || !n[s] || !n[ns]) {
+      fail(where, std::string("expected {") + s + ", " + ns + "}");
+    }
+    long long a = 0, b = 0;
+    try {
+      a = n[s].as<long long>();
+      b = n[ns].as<long long>();
+    } catch (const YAML::Exception&) {
+      fail(where, "not an integer time");
+    }
+    if (b < 0 || b >= 1000000000LL) fail(where, std::string(ns) + " must be in [0, 1e9)");
+    return static_cast<double>(a) + static_cast<double>(b) * 1e-9;
   };
-  auto parse_list = [&](const std::string& v) {
-    if (v.size() < 2 || v.front() != '[' || v.back() != ']') fail("expected a [list]");
+  auto numbers = [&](const YAML::Node& n, const std::string& where) {
     std::vector<double> out;
-    std::stringstream items(v.substr(1, v.size() - 2));
-    std::string item;
-    while (std::getline(items, item, ',')) {
-      std::size_t used = 0;
-      double x = 0;
+    if (!n || !n.IsSequence()) fail(where, "expected a list of numbers");
+    for (std::size_t k = 0; k < n.size(); ++k) {
+      double x = 0.0;
       try {
-        x = std::stod(item, &used);
-      } catch (const std::exception&) {
-        fail("not a number: " + item);
+        x = n[k].as<double>();
+      } catch (const YAML::Exception&) {
+        fail(where + "[" + std::to_string(k) + "]", "not a number");
       }
-      if (!std::isfinite(x)) fail("not a finite number: " + item);
+      if (!std::isfinite(x)) fail(where + "[" + std::to_string(k) + "]", "not finite");
       out.push_back(x);
     }
     return out;
   };
-  auto value_of = [&](const std::string& l, const std::string& key) -> std::optional<std::string> {
-    const std::size_t p = l.find(key + ": ");
-    if (p == std::string::npos) return std::nullopt;
-    return l.substr(p + key.size() + 2);
-  };
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.empty() || line[0] == '#' || line == "header:" || line == "points:") continue;
-    if (auto v = value_of(line, "frame_id")) {
-      if (v->size() < 2) fail("frame_id");
-      m.frame_id = v->substr(1, v->size() - 2);
-    } else if (auto v = value_of(line, "stamp")) {
-      m.stamp = parse_time(*v);
-    } else if (auto v = value_of(line, "joint_names")) {
-      std::string list = *v;
-      if (list.size() < 2) fail("joint_names");
-      std::stringstream items(list.substr(1, list.size() - 2));
-      std::string item;
-      while (std::getline(items, item, ',')) {
-        const std::size_t a = item.find('"'), b = item.rfind('"');
-        if (a == std::string::npos || b <= a) fail("joint name not quoted: " + item);
-        m.joint_names.push_back(item.substr(a + 1, b - a - 1));
-      }
-    } else if (auto v = value_of(line, "- positions")) {
-      m.points.emplace_back();
-      m.points.back().positions = parse_list(*v);
-    } else if (auto v = value_of(line, "velocities")) {
-      if (m.points.empty()) fail("velocities before positions");
-      m.points.back().velocities = parse_list(*v);
-    } else if (auto v = value_of(line, "time_from_start")) {
-      if (m.points.empty()) fail("time_from_start before positions");
-      m.points.back().time_from_start = parse_time(*v);
-    } else {
-      fail("unexpected line: " + line);
+  RosJointTrajectory m;
+  if (time(stamp, "header.stamp") != 0.0) fail("header.stamp", "must be 0 (start at once)");
+  if (root["header"]["frame_id"]) m.frame_id = root["header"]["frame_id"].as<std::string>();
+  if (!root["joint_names"].IsSequence()) fail("joint_names", "expected a list");
+  for (const auto& n : root["joint_names"]) m.joint_names.push_back(n.as<std::string>());
+  if (!root["points"].IsSequence()) fail("points", "expected a list");
+  for (std::size_t k = 0; k < root["points"].size(); ++k) {
+    const YAML::Node p = root["points"][k];
+    const std::string at = "points[" + std::to_string(k) + "]";
+    RosJointTrajectory::Point point;
+    point.positions = numbers(p["positions"], at + ".positions");
+    point.velocities = numbers(p["velocities"], at + ".velocities");
+    if (!p["time_from_start"]) fail(at + ".time_from_start", "missing");
+    point.time_from_start = time(p["time_from_start"], at + ".time_from_start");
+    if (point.positions.size() != m.joint_names.size() ||
+        point.velocities.size() != m.joint_names.size()) {
+      fail(at, std::to_string(point.positions.size()) + " positions and " +
+                   std::to_string(point.velocities.size()) + " velocities for " +
+                   std::to_string(m.joint_names.size()) + " joints");
     }
+    if (k > 0 && !(point.time_from_start > m.points.back().time_from_start)) {
+      fail(at + ".time_from_start", "not after the previous point's");
+    }
+    m.points.push_back(std::move(point));
   }
-  for (std::size_t k = 0; k < m.points.size(); ++k) {
-    const auto& p = m.points[k];
-    if (p.positions.size() != m.joint_names.size() || p.velocities.size() != m.joint_names.size()) {
-      throw Error(source + ": points[" + std::to_string(k) +
-                  "]: " + std::to_string(p.positions.size()) + " positions for " +
-                  std::to_string(m.joint_names.size()) + " joints");
-    }
-    if (k > 0 && !(p.time_from_start > m.points[k - 1].time_from_start)) {
-      throw Error(source + ": points[" + std::to_string(k) + "]: time_from_start not increasing");
-    }
-  }
+  if (version_out != nullptr) *version_out = version;
   return m;
+}
+
+std::string RosEventsToYaml(const Program& program, const std::string& arm) {
+  const ArmProgram* ap = program.Find(arm);
+  if (ap == nullptr) throw Error("ROS writer: the program has no arm \"" + arm + "\"");
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::Comment(arm +
+                       "'s steps (s from the program's start): grasp / release drive the "
+                       "gripper, wait and after follow the other arms' steps");
+  out << YAML::BeginMap << YAML::Key << "arm" << YAML::Value << arm << YAML::Key << "events"
+      << YAML::Value << YAML::BeginSeq;
+  for (const ProgramStep& s : ap->steps) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "step" << YAML::Value << s.index
+        << YAML::Key << "type" << YAML::Value << StepTypeName(s.type) << YAML::Key << "t_start"
+        << YAML::Value << s.t_start << YAML::Key << "t_end" << YAML::Value << s.t_end;
+    if (s.type == StepType::kGrasp || s.type == StepType::kRelease) {
+      out << YAML::Key << "object" << YAML::Value << s.object;
+    }
+    if (s.type == StepType::kRelease) {
+      out << YAML::Key << "hole" << YAML::Value;
+      if (s.hole) {
+        out << *s.hole;
+      } else {
+        out << YAML::Null;
+      }
+    }
+    if (s.type == StepType::kWait) {
+      out << YAML::Key << "wait_for" << YAML::Value << YAML::BeginMap << YAML::Key << "arm"
+          << YAML::Value << s.wait_arm << YAML::Key << "step" << YAML::Value << s.wait_step
+          << YAML::EndMap;
+    }
+    if (!s.after.empty()) {
+      out << YAML::Key << "after" << YAML::Value << YAML::BeginSeq;
+      for (const auto& g : s.after) {
+        out << YAML::BeginMap << YAML::Key << "arm" << YAML::Value << g.arm << YAML::Key << "step"
+            << YAML::Value << g.step << YAML::EndMap;
+      }
+      out << YAML::EndSeq;
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  if (!out.good()) throw Error("ROS writer: " + out.GetLastError());
+  return std::string(out.c_str()) + "\n";
 }
 
 std::vector<std::filesystem::path> WriteRosTrajectories(const std::filesystem::path& dir,
                                                         const Program& program) {
   std::vector<std::filesystem::path> files;
+  auto write = [&](const std::filesystem::path& path, const std::string& text) {
+    WriteFileAtomic(path, text);
+    files.push_back(path);
+  };
   for (const ArmProgram& arm : program.arms) {
     std::filesystem::create_directories(dir / arm.name);
     const auto moves = RosMoves(program, arm.name);
     std::size_t m = 0;
     for (const ProgramStep& s : arm.steps) {
       if (s.type != StepType::kMove) continue;
-      const auto path = dir / arm.name / ("step_" + std::to_string(s.index) + ".yaml");
-      WriteFileAtomic(
-          path, RosTrajectoryToYaml(moves[m++], arm.name + " step " + std::to_string(s.index) +
-                                                    " (move), stamp = program time"));
-      files.push_back(path);
+      const std::string stem = "step_" + std::to_string(s.index);
+      std::ostringstream comment;
+      comment << std::setprecision(10) << arm.name << " step " << s.index
+              << " (move), begins at program time " << s.t_start << " s";
+      write(dir / arm.name / (stem + ".yaml"),
+            RosTrajectoryToYaml(moves[m], RosVersion::kRos2, comment.str()));
+      write(dir / arm.name / (stem + ".ros1.yaml"),
+            RosTrajectoryToYaml(moves[m], RosVersion::kRos1, comment.str()));
+      ++m;
     }
+    write(dir / arm.name / "events.yaml", RosEventsToYaml(program, arm.name));
   }
   std::filesystem::create_directories(dir);
-  const auto path = dir / "combined.yaml";
-  WriteFileAtomic(
-      path, RosTrajectoryToYaml(RosCombined(program), "every arm, time_from_start = program time"));
-  files.push_back(path);
+  const RosJointTrajectory all = RosCombined(program);
+  const std::string comment = "every arm (joints of cell.urdf), from the program's start";
+  write(dir / "combined.yaml", RosTrajectoryToYaml(all, RosVersion::kRos2, comment));
+  write(dir / "combined.ros1.yaml", RosTrajectoryToYaml(all, RosVersion::kRos1, comment));
   return files;
 }
 

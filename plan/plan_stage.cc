@@ -1,6 +1,8 @@
 #include "plan/plan_stage.h"
 
+#include "hw/cell_urdf.h"
 #include "hw/sim_figures.h"
+#include "hw/val3_export.h"
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/manifest.h"
@@ -79,6 +81,17 @@ nlohmann::json PlanReportJson(const VerifiedPlan& v) {
         {{"serialised", a.serialised}, {"verdict", a.verdict}, {"excluded", a.excluded}});
   }
   j["verification_attempts"] = attempts;
+  if (!v.attempts.empty()) {
+    // The accepted program's interlocks (hw/interlock.h): no arm-arm clearance rests on timing.
+    const hw::InterlockSummary& il = v.attempts.back().interlocks;
+    j["interlocks"] = {{"step_pairs", il.step_pairs},
+                       {"conflicts", il.conflicts},
+                       {"already_ordered", il.ordered},
+                       {"added", il.added},
+                       {"delaying", il.delayed},
+                       {"makespan_before_s", il.makespan_before},
+                       {"makespan_after_s", il.makespan_after}};
+  }
   j["simulator"] = {{"verdict", io::SimVerdictName(v.verification.report.verdict)},
                     {"message", v.verification.message},
                     {"makespan_s", v.verification.report.makespan},
@@ -139,10 +152,12 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
   io::WriteProgram(writer.PathFor("program.json").string(), v.plan.program);
   io::WriteFileAtomic(writer.PathFor("report.json"), PlanReportJson(v).dump(2) + "\n");
   if (options.robot_programs) {
-    io::Val3Options val3;
+    hw::Val3ExportOptions val3;
     val3.speed_percent = 100.0 * speed_override;
-    io::WriteVal3Applications(writer.PathFor("val3"), v.plan.program, val3);
+    io::WriteVal3Applications(writer.PathFor("val3"), v.plan.program,
+                              hw::Val3OptionsFor(cell, v.plan.program, val3));
     io::WriteRosTrajectories(writer.PathFor("ros"), v.plan.program);
+    io::WriteFileAtomic(writer.PathFor("ros/cell.urdf"), hw::CombinedCellUrdf(cell));
   }
   if (options.figures) {
     std::filesystem::create_directories(writer.PathFor("figures"));

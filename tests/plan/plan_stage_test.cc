@@ -1,11 +1,13 @@
 #include "plan/plan_stage.h"
 
 #include <gtest/gtest.h>
+#include <tinyxml.h>
 
 #include <algorithm>
 #include <fstream>
 
 #include "datasets/scene_generator.h"
+#include "hw/interlock.h"
 #include "hw/sim.h"
 #include "io/error.h"
 #include "io/manifest.h"
@@ -55,6 +57,21 @@ TEST(PlanStage, WritesAVerifiedProgramAndEveryRobotFormat) {
   text << combined.rdbuf();
   const io::RosJointTrajectory all = io::RosTrajectoryFromYaml(text.str(), "combined.yaml");
   EXPECT_NEAR(all.points.back().time_from_start, program.Makespan(), 1e-6);
+  // The cell URDF's movable joints are combined.yaml's, in order.
+  TiXmlDocument urdf((out / "ros" / "cell.urdf").string().c_str());
+  ASSERT_TRUE(urdf.LoadFile()) << urdf.ErrorDesc();
+  std::vector<std::string> movable;
+  for (const TiXmlElement* j = urdf.RootElement()->FirstChildElement("joint"); j != nullptr;
+       j = j->NextSiblingElement("joint")) {
+    if (std::string(j->Attribute("type")) != "fixed") movable.push_back(j->Attribute("name"));
+  }
+  EXPECT_EQ(movable, all.joint_names);
+  // No arm-arm clearance rests on timing: the program stays safe with either arm 2x slower.
+  EXPECT_TRUE(hw::FullyInterlocked(f.cell, scene, program));
+  const hw::SlowedArmsResult slowed = hw::SimulateSlowedArms(f.cell, scene, program, 2.0);
+  EXPECT_EQ(slowed.arm_arm_violations, 0)
+      << (slowed.messages.empty() ? "" : slowed.messages.front());
+  EXPECT_TRUE(report.contains("interlocks"));
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "gantt.png"));
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "decision_1.png"));
   // An existing plan is not overwritten unless asked.
