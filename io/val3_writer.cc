@@ -352,16 +352,23 @@ std::map<std::string, std::string> Val3Application(const Program& program, const
                   Local("l_i", "num") + Local("l_nRest", "num") + Local("l_bBin", "bool", bits),
                   set_step.str());
   std::ostringstream read_peer;
-  read_peer << "begin\n  // peer x_nPeer's Gray-coded count, read until two passes agree\n"
-            << "  x_nCount = -1\n  do\n    l_nLast = x_nCount\n    x_nCount = 0\n"
-            << "    l_bBin = false\n    for l_i = " << bits - 1 << " to 0 step -1\n"
-            << "      l_bBin = l_bBin != (diPeer[x_nPeer * " << bits << " + l_i] == true)\n"
+  read_peer << "begin\n  // peer x_nPeer's Gray-coded count, read until two passes agree. The "
+               "inputs are\n"
+            << "  // taken from the lowest up: a reset, written from the highest output down, is\n"
+            << "  // then seen as one of its own steps, each a lower count\n"
+            << "  x_nCount = -1\n  do\n    l_nLast = x_nCount\n"
+            << "    for l_i = 0 to " << bits - 1 << "\n      l_bIn[l_i] = diPeer[x_nPeer * " << bits
+            << " + l_i] == true\n    endFor\n"
+            << "    x_nCount = 0\n    l_bBin = false\n    for l_i = " << bits - 1
+            << " to 0 step -1\n      l_bBin = l_bBin != l_bIn[l_i]\n"
             << "      x_nCount = x_nCount * 2\n      if l_bBin == true\n"
             << "        x_nCount = x_nCount + 1\n      endIf\n    endFor\n"
             << "  until x_nCount == l_nLast\nend";
-  files["readPeer.pgx"] = ProgramFile(
-      "readPeer", Param("x_nPeer", "num") + Param("x_nCount", "num", true),
-      Local("l_i", "num") + Local("l_nLast", "num") + Local("l_bBin", "bool"), read_peer.str());
+  files["readPeer.pgx"] =
+      ProgramFile("readPeer", Param("x_nPeer", "num") + Param("x_nCount", "num", true),
+                  Local("l_i", "num") + Local("l_nLast", "num") + Local("l_bBin", "bool") +
+                      Local("l_bIn", "bool", bits),
+                  read_peer.str());
   files["waitPeer.pgx"] = ProgramFile(
       "waitPeer", Param("x_nPeer", "num") + Param("x_nStep", "num"), Local("l_nCount", "num"),
       "begin\n  // until peer x_nPeer has ended x_nStep steps\n  call readPeer(x_nPeer, "

@@ -25,9 +25,10 @@ namespace bodyspace::io {
 // write is not synchronised with queued motion). The counter is Gray coded: one output changes
 // per step, so a peer reading the wires one by one sees the old or the new count, never a torn
 // mix (binary 7 -> 8 changes four wires); the reader also decodes until two passes agree.
-// stop.pgx clears the counter (highest wire first, so that the count only falls on the way),
-// start.pgx clears it, reads it back and checks that every peer's count is one its plan can
-// have. A program wait "until step k of arm B has ended", and an interlock of a step on B's
+// stop.pgx clears the counter from the highest wire down, so that the count only falls on the
+// way, and the reader takes the wires from the lowest up, so that a read overlapping a reset
+// sees one of the reset's own intermediate counts. start.pgx clears the counter, reads it back
+// and checks that every peer's count is one its plan can have. A program wait "until step k of arm B has ended", and an interlock of a step on B's
 // step k (io::ProgramStep::after), become `call waitPeer(<B>, k + 1)`, which polls B's counter
 // wired to this controller's inputs. Monotonic counters cannot miss an edge, and the planner's
 // waits and interlocks form no cycle, so the handshake cannot deadlock.

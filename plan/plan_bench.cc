@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "hw/interlock.h"
 #include "hw/render.h"
 #include "hw/scene_matching.h"
 #include "hw/sim.h"
@@ -140,6 +141,8 @@ nlohmann::json PlanBenchRun::ToJson() const {
           {"planning_time_s", planning_time},
           {"min_arm_clearance_m", min_clearance},
           {"busy_share", busy_share},
+          {"slowed_2x_arm_arm_violations",
+           slowed_arm_arm >= 0 ? nlohmann::json(slowed_arm_arm) : nlohmann::json(nullptr)},
           {"proven_optimal", proven}};
 }
 
@@ -327,6 +330,12 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         const hw::SimulationSummary sim = hw::Simulate(cell, judged, program, judge);
         r->verified = sim.ok();
         FromSimulation(sim, r);
+        // Issue 22: an accepted program must stay clear of the other arm when either arm runs
+        // twice slower than planned (its interlocks, not its timing, keep the arms apart).
+        if (r->verified) {
+          r->slowed_arm_arm =
+              hw::SimulateSlowedArms(cell, judged, program, 2.0, judge).arm_arm_violations;
+        }
       };
       std::vector<PlanBenchRun> runs;
       for (const char* name : kStrategies) {
@@ -349,6 +358,10 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
                                        : PlanAndVerifyEngineered(cell, seen, engineered_options);
             FromPlan(v, &r);
             if (v.verified && perceiver) judge_program(v.plan.program, &r);
+            if (v.verified && !perceiver) {
+              r.slowed_arm_arm = hw::SimulateSlowedArms(cell, judged, v.plan.program, 2.0, judge)
+                                     .arm_arm_violations;
+            }
             r.note = seen_note + r.note;
           }
         } else if (options.run_exact) {
@@ -407,7 +420,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
     for (const char* name : kStrategies) {
       std::vector<double> ms, ratio, waits, plan_s, clearance;
       std::vector<std::vector<double>> busy;
-      int runs = 0, verified = 0, completed = 0, inserted = 0, relocations = 0;
+      int runs = 0, verified = 0, completed = 0, inserted = 0, relocations = 0, slowed = 0;
       for (const PlanBenchRun& r : summary.runs) {
         if (r.kind != kname || r.strategy != name || !r.ran) continue;
         ++runs;
@@ -418,6 +431,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         completed += r.completed;
         inserted += r.inserted;
         relocations += r.relocations;
+        slowed += std::max(0, r.slowed_arm_arm);
         ms.push_back(r.makespan);
         waits.push_back(r.waits);
         if (r.ratio > 0.0) ratio.push_back(r.ratio);
@@ -442,7 +456,8 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
           {"busy_share_median", busy_median},
           {"min_clearance_m",
            clearance.empty() ? 0.0 : *std::min_element(clearance.begin(), clearance.end())},
-          {"planning_time_median_s", Median(plan_s)}};
+          {"planning_time_median_s", Median(plan_s)},
+          {"slowed_2x_arm_arm_violations", slowed}};
       makespans[kname].push_back(ms);
       ratios[name].insert(ratios[name].end(), ratio.begin(), ratio.end());
     }

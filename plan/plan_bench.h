@@ -70,6 +70,9 @@ struct PlanBenchRun {
   double min_clearance = 0.0;      // m between arms (simulator; 0 when not measured)
   std::vector<double> busy_share;  // per arm, busy / makespan
   bool proven = false;             // exact: optimality proven
+  // Arm-arm violations with either arm 2x slower than planned (hw::SimulateSlowedArms on the
+  // true layout), summed; -1 when the program was not accepted.
+  int slowed_arm_arm = -1;
   nlohmann::json ToJson() const;
 };
 

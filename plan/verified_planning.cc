@@ -39,16 +39,18 @@ namespace {
 
 // Every arm-arm conflict of the plan gets its interlock before the simulator judges it, so that
 // the program verified is the one emitted, and it stays safe whatever the arms' speeds. The
-// sub-tasks follow a retimed program.
-void InterlockProgram(const hw::Cell& cell, const io::Scene& scene, const hw::SimOptions& sim,
-                      PlanResult* plan, hw::InterlockSummary* summary) {
+// sub-tasks follow a retimed program. Returns why the program cannot be interlocked (empty: it
+// is); such a program is not accepted, even when the simulator passes it at the planned speed.
+std::string InterlockProgram(const hw::Cell& cell, const io::Scene& scene,
+                             const hw::SimOptions& sim, PlanResult* plan,
+                             hw::InterlockSummary* summary) {
   hw::InterlockOptions o;
   o.margin = sim.arm_arm_margin;
   o.max_joint_step = sim.max_joint_step;
   try {
     plan->program = hw::AddInterlocks(cell, scene, plan->program, o, summary);
-  } catch (const Error&) {
-    return;  // a program that does not run as it is: the simulator says why
+  } catch (const Error& e) {
+    return e.what();
   }
   for (SubTask& t : plan->sub_tasks) {
     const io::ArmProgram* ap = plan->program.Find(t.arm_name);
@@ -57,6 +59,7 @@ void InterlockProgram(const hw::Cell& cell, const io::Scene& scene, const hw::Si
     t.t_end = ap->steps[t.last_step].t_end;
   }
   plan->makespan = plan->program.Makespan();
+  return "";
 }
 
 }  // namespace
@@ -78,10 +81,17 @@ VerifiedPlan VerifyByReplanning(const hw::Cell& cell, const io::Scene& scene,
       out.plan = std::move(plan);
       break;
     }
-    InterlockProgram(cell, scene, sim_options, &plan, &record.interlocks);
+    const std::string unlocked =
+        InterlockProgram(cell, scene, sim_options, &plan, &record.interlocks);
     hw::SimulationSummary sim = hw::Simulate(cell, scene, plan.program, sim_options);
     record.verdict = sim.BriefReport();
-    const bool ok = sim.ok();
+    bool ok = sim.ok();
+    if (ok && !unlocked.empty()) {
+      // Safe only at the planned speed: re-planned like a clash between the arms.
+      ok = false;
+      record.verdict = unlocked;
+      sim.message = unlocked;
+    }
     out.plan = std::move(plan);
     out.verification = std::move(sim);
     if (ok) {

@@ -7,7 +7,10 @@
 #include "datasets/scene_generator.h"
 #include "hw/sim_program_builder.h"
 #include "hw/sim_schedule.h"
+#include "hw/val3_export.h"
 #include "io/error.h"
+#include "io/val3_writer.h"
+#include "tests/io/val3_check.h"
 
 namespace bodyspace::hw {
 namespace {
@@ -85,12 +88,14 @@ TEST(Interlock, InvalidOptionsAreNamed) {
   EXPECT_NE(error.find("margin"), std::string::npos);
 }
 
-// The floor of issue 22: over the 250 layouts of `bench plan --seeds 50` (five kinds, seeds
+// The floors of issue 22: over the 250 layouts of `bench plan --seeds 50` (five kinds, seeds
 // 1..50), programs with their interlocks stay free of arm-arm violations when either arm runs
-// twice slower than planned, while the same programs without interlocks collide.
+// twice slower than planned, while the same programs without interlocks collide; and every VAL3
+// file written for them is well-formed XML with CS8 links.
 TEST(Interlock, ProgramsStaySafeWithOneArmTwiceSlowerOnTheBenchLayouts) {
   const Cell cell = Cell::Load();
   int layouts = 0, with_conflicts = 0, added = 0, unsafe_without = 0, slowed_arm_arm = 0, runs = 0;
+  int val3_files = 0, val3_links = 0, movel = 0;
   for (datasets::LayoutKind kind :
        {datasets::LayoutKind::kStructured, datasets::LayoutKind::kScattered,
         datasets::LayoutKind::kRedundant, datasets::LayoutKind::kCooperation,
@@ -128,17 +133,28 @@ TEST(Interlock, ProgramsStaySafeWithOneArmTwiceSlowerOnTheBenchLayouts) {
       slowed_arm_arm += after.arm_arm_violations;
       EXPECT_EQ(after.arm_arm_violations, 0)
           << "seed " << seed << ": " << (after.messages.empty() ? "" : after.messages.front());
+      const io::Val3Options val3 = Val3OptionsFor(cell, locked);
+      for (const io::ArmProgram& ap : locked.arms) {
+        const auto files = io::Val3Application(locked, ap.name, val3);
+        val3_files += static_cast<int>(files.size());
+        movel += static_cast<int>(val3.arms.at(ap.name).linear_moves.size());
+        testing::CheckVal3Files(files, &val3_links);
+      }
     }
   }
   std::printf(
       "[ interlocks ] %d layouts, %d with unordered conflicts, %d interlocks added, %d "
-      "unsafe at 2x without them; with them %d slowed runs, %d arm-arm violations\n",
-      layouts, with_conflicts, added, unsafe_without, runs, slowed_arm_arm);
+      "unsafe at 2x without them; with them %d slowed runs, %d arm-arm violations; %d VAL3 "
+      "files well-formed, %d CS8 links, %d movel\n",
+      layouts, with_conflicts, added, unsafe_without, runs, slowed_arm_arm, val3_files, val3_links,
+      movel);
   EXPECT_EQ(layouts, 250);
   EXPECT_EQ(slowed_arm_arm, 0);
   // The check bites: without interlocks these programs collide when an arm is slower.
   EXPECT_GT(unsafe_without, 0);
   EXPECT_GT(added, 0);
+  EXPECT_EQ(val3_files, layouts * 2 * 8);
+  EXPECT_EQ(val3_links, layouts * 2 * (1 + 1 + 16 + 16));
 }
 
 }  // namespace

@@ -12,8 +12,8 @@
 
 namespace bodyspace::io {
 namespace {
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 
 class CellFile : public ::testing::Test {
  protected:
@@ -27,9 +27,15 @@ class CellFile : public ::testing::Test {
              {"base", {{"position", {0.0, -1.0, -0.3}}, {"yaw", 0.0}}},
              {"home", {0.5, 0.5, 0.5, 0.0, 1.0, 0.0}},
              {"working_range",
-              {{"lower", {0.0, -0.7, 0.0, -1.5, 0.0, -3.1}}, {"upper", {1.9, 2.0, 2.4, 1.5, 2.0, 3.1}}}}}}},
+              {{"lower", {0.0, -0.7, 0.0, -1.5, 0.0, -3.1}},
+               {"upper", {1.9, 2.0, 2.4, 1.5, 2.0, 3.1}}}}}}},
           {"camera",
-           {{"width", 640}, {"height", 480}, {"fx", 525}, {"fy", 525}, {"cx", 319.5}, {"cy", 239.5},
+           {{"width", 640},
+            {"height", 480},
+            {"fx", 525},
+            {"fy", 525},
+            {"cx", 319.5},
+            {"cy", 239.5},
             {"position", {0.15, 0.1, 0.95}},
             {"rotation", {{0, 1, 0}, {1, 0, 0}, {0, 0, -1}}}}}};
   }
@@ -57,6 +63,41 @@ TEST_F(CellFile, ReadsAndResolvesUrdfRelativeToTheFile) {
   const CellDescription again = CellDescriptionFromJson(CellDescriptionToJson(c), c.source);
   EXPECT_EQ(again.arms[0].work_upper, c.arms[0].work_upper);
   EXPECT_EQ(again.catalogue.kinds.size(), c.catalogue.kinds.size());
+}
+
+// Two arms, "b" wired by the cell file; "a" keeps the default wiring.
+TEST_F(CellFile, ControllerIoIsReadOverTheDefault) {
+  json b = j_["arms"][0];
+  b["name"] = "b";
+  b["controller_io"] = {{"gripper_output", "FIO-1\\%Q4"},
+                        {"peer_inputs", {{"a", {{"board", "FIO-1"}, {"first", 8}}}}}};
+  j_["arms"].push_back(b);
+  WriteFileAtomic(dir_ / "cell.json", j_.dump());
+  const CellDescription c = ReadCellDescription(dir_ / "cell.json");
+  EXPECT_FALSE(c.arms[0].controller_io.has_value());
+  ASSERT_TRUE(c.arms[1].controller_io.has_value());
+  const ControllerIo& io = *c.arms[1].controller_io;
+  EXPECT_EQ(io.gripper_output, "FIO-1\\%Q4");
+  EXPECT_EQ(io.part_present_input, "BasicIO-1\\%I0");  // the default's
+  EXPECT_EQ(BlockLink(io.peer_inputs.at("a"), 15, false), "FIO-1\\%I23");
+  EXPECT_EQ(BlockLink(io.step_outputs, 15, true), "BasicIO-2\\%Q15");
+  const CellDescription again = CellDescriptionFromJson(CellDescriptionToJson(c), c.source);
+  EXPECT_EQ(*again.arms[1].controller_io, io);
+  EXPECT_EQ(DefaultControllerIo({"a", "b", "c"}, "a").peer_inputs.at("c").first, 16);
+
+  j_["arms"][1]["controller_io"]["gripper_output"] = "BasicIO-1\\%O0";
+  EXPECT_THAT(ErrorOf(), HasSubstr("arms[1].controller_io.gripper_output"));
+  j_["arms"][1]["controller_io"]["gripper_output"] = "BasicIO-2\\%Q3";  // a counter output
+  EXPECT_THAT(ErrorOf(), HasSubstr("also the gripper's output"));
+  j_["arms"][1]["controller_io"]["gripper_output"] = "BasicIO-1\\%Q0";
+  j_["arms"][1]["controller_io"]["peer_inputs"] = {{"z", {{"board", "FIO-1"}, {"first", 0}}}};
+  EXPECT_THAT(ErrorOf(), HasSubstr("z is not an arm of the cell"));
+  j_["arms"][1]["controller_io"].erase("peer_inputs");
+  j_["arms"][1]["controller_io"]["gripper"] = "x";
+  EXPECT_THAT(ErrorOf(), HasSubstr("unknown field"));
+  EXPECT_EQ(ParseIoBlock("BasicIO-2:16"), (IoBlock{"BasicIO-2", 16}));
+  EXPECT_FALSE(ParseIoBlock("BasicIO-2").has_value());
+  EXPECT_FALSE(ParseIoBlock("2x:1").has_value());
 }
 
 TEST_F(CellFile, WrongTag) {
@@ -95,8 +136,12 @@ TEST_F(CellFile, NotARotation) {
 }
 
 TEST_F(CellFile, CatalogueStandAcceptsUnknownPart) {
-  j_["catalogue"] = {{{"name", "stand"}, {"shape", "box"}, {"length", 0.1}, {"width", 0.05},
-                      {"height", 0.04}, {"holes", {{{"x", 0.0}, {"diameter", 0.015}, {"depth", 0.02}}}},
+  j_["catalogue"] = {{{"name", "stand"},
+                      {"shape", "box"},
+                      {"length", 0.1},
+                      {"width", 0.05},
+                      {"height", 0.04},
+                      {"holes", {{{"x", 0.0}, {"diameter", 0.015}, {"depth", 0.02}}}},
                       {"accepts", "nothing"}}};
   EXPECT_THAT(ErrorOf(), HasSubstr("accepts unknown kind"));
 }

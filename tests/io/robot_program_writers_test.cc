@@ -1,6 +1,5 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <tinyxml.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cstdlib>
@@ -15,6 +14,7 @@
 #include "io/val3_writer.h"
 #include "tests/io/program_fixture.h"
 #include "tests/io/test_dir.h"
+#include "tests/io/val3_check.h"
 
 namespace bodyspace::io {
 namespace {
@@ -199,6 +199,72 @@ TEST(Val3Writer, ToolGripperAndStraightMoves) {
   EXPECT_EQ(files.at("stop.pgx").find("open("), std::string::npos);
 }
 
+// setStep.pgx and readPeer.pgx as C++ (the test below checks the text is this algorithm): the
+// outputs written from the highest down, a reader decoding from the highest down.
+std::vector<bool> GrayOutputs(int n, int bits) {
+  std::vector<bool> bin(bits), out(bits);
+  for (int i = 0; i < bits; ++i, n /= 2) bin[i] = n % 2 == 1;
+  out[bits - 1] = bin[bits - 1];
+  for (int i = bits - 2; i >= 0; --i) out[i] = bin[i] != bin[i + 1];
+  return out;
+}
+int GrayDecode(const std::vector<bool>& wires) {
+  int count = 0;
+  bool b = false;
+  for (int i = static_cast<int>(wires.size()) - 1; i >= 0; --i) {
+    b = b != wires[i];
+    count = 2 * count + (b ? 1 : 0);
+  }
+  return count;
+}
+
+// The handshake cannot be torn: one output changes per step (a reader sees the old or the new
+// count), and a reset written from the highest output down, read from the lowest input up,
+// never shows a peer a count above the one it had, however the reads and writes interleave.
+TEST(Val3Writer, StepCounterIsGrayCoded) {
+  const int bits = 16;
+  for (int n = 0; n < 5000; ++n) {
+    const auto a = GrayOutputs(n, bits), b = GrayOutputs(n + 1, bits);
+    int changed = 0;
+    for (int i = 0; i < bits; ++i) changed += a[i] != b[i];
+    EXPECT_EQ(changed, 1) << n;
+    EXPECT_EQ(GrayDecode(a), n);
+  }
+  // Every interleaving of a reset (outputs cleared 5, 4, ... 0) with one read (inputs 0 ... 5):
+  // a merge of the two sequences, as a bit mask of which of the 12 events are writes.
+  const int small = 6;
+  int torn = 0;
+  for (int n = 0; n < (1 << small); ++n) {
+    const auto before = GrayOutputs(n, small);
+    for (int merge = 0; merge < (1 << (2 * small)); ++merge) {
+      if (__builtin_popcount(merge) != small) continue;
+      std::vector<bool> wires = before, seen(small);
+      int next_write = small - 1, next_read = 0;
+      for (int e = 0; e < 2 * small; ++e) {
+        if (merge & (1 << e)) {
+          wires[next_write--] = false;
+        } else {
+          seen[next_read] = wires[next_read];
+          ++next_read;
+        }
+      }
+      EXPECT_LE(GrayDecode(seen), n) << n << " merge " << merge;
+      ++torn;
+    }
+  }
+  EXPECT_EQ(torn, 64 * 924);
+  const auto files = Val3Application(TwoArmProgram(), "rx130b", Options());
+  EXPECT_THAT(files.at("setStep.pgx"),
+              HasSubstr("doStep[15] = l_bBin[15]\n  for l_i = 14 to 0 step -1\n"
+                        "    doStep[l_i] = l_bBin[l_i] != l_bBin[l_i + 1]"));
+  EXPECT_THAT(
+      files.at("readPeer.pgx"),
+      HasSubstr("for l_i = 0 to 15\n      l_bIn[l_i] = diPeer[x_nPeer * 16 + l_i] == true"));
+  EXPECT_THAT(files.at("readPeer.pgx"), HasSubstr("for l_i = 15 to 0 step -1\n      l_bBin = "
+                                                  "l_bBin != l_bIn[l_i]"));
+  EXPECT_THAT(files.at("readPeer.pgx"), HasSubstr("until x_nCount == l_nLast"));
+}
+
 TEST(Val3Writer, InterlocksWaitForThePeerStep) {
   Program p = TwoArmProgram();
   p.arms[1].steps[1].after.push_back({"rx130b", 0});
@@ -209,55 +275,11 @@ TEST(Val3Writer, InterlocksWaitForThePeerStep) {
               "  call waitPeer(0, 1)\n  for l_i = 1 to 9\n    movej(jS1[l_i], tGripper, mBlend)"));
 }
 
-// Every file is well-formed XML in its VAL3 namespace and every I/O link is a CS8 one.
-void CheckVal3Files(const std::map<std::string, std::string>& files, int* links) {
-  for (const auto& [name, text] : files) {
-    TiXmlDocument doc;
-    doc.Parse(text.c_str());
-    ASSERT_FALSE(doc.Error()) << name << ": " << doc.ErrorDesc() << " at line " << doc.ErrorRow();
-    const TiXmlElement* root = doc.RootElement();
-    ASSERT_NE(root, nullptr) << name;
-    const std::string ns = root->Attribute("xmlns") ? root->Attribute("xmlns") : "";
-    const std::string ext = std::filesystem::path(name).extension().string();
-    const std::string expected = ext == ".pjx"   ? "Project/3"
-                                 : ext == ".dtx" ? "Data/2"
-                                                 : "Program/2";
-    EXPECT_EQ(ns, "http://www.staubli.com/robotics/VAL3/" + expected) << name;
-    if (ext == ".pgx") {
-      const TiXmlElement* code = root->FirstChildElement("Program")
-                                     ? root->FirstChildElement("Program")->FirstChildElement("Code")
-                                     : nullptr;
-      ASSERT_NE(code, nullptr) << name;
-      ASSERT_NE(code->GetText(), nullptr) << name;
-      EXPECT_EQ(std::string(code->GetText()).rfind("begin", 0), 0u) << name;
-    }
-    if (ext != ".dtx") continue;
-    for (const TiXmlElement* data = root->FirstChildElement("Datas")->FirstChildElement("Data");
-         data != nullptr; data = data->NextSiblingElement("Data")) {
-      const std::string type = data->Attribute("type");
-      for (const TiXmlElement* v = data->FirstChildElement("Value"); v != nullptr;
-           v = v->NextSiblingElement("Value")) {
-        if (type == "dio") {
-          const std::string link = v->Attribute("link");
-          const std::string data_name = data->Attribute("name");
-          EXPECT_TRUE(data_name.rfind("do", 0) == 0 ? IsCs8OutputLink(link) : IsCs8InputLink(link))
-              << name << " " << data_name << ": " << link;
-          ++*links;
-        }
-        if (type == "tool") {
-          EXPECT_TRUE(IsCs8OutputLink(v->Attribute("ioLink"))) << v->Attribute("ioLink");
-          ++*links;
-        }
-      }
-    }
-  }
-}
-
 TEST(Val3Writer, FilesAreWellFormedXmlWithCs8Links) {
   const Program p = TwoArmProgram();
   int links = 0;
   for (const char* arm : {"rx130b", "tx90l"})
-    CheckVal3Files(Val3Application(p, arm, Options()), &links);
+    testing::CheckVal3Files(Val3Application(p, arm, Options()), &links);
   EXPECT_EQ(links, 2 * (1 + 1 + 16 + 16));  // tool, part present, counter, peer counter
   EXPECT_FALSE(IsCs8OutputLink("BasicIO-1\\%O0"));
   EXPECT_FALSE(IsCs8InputLink("BasicIO-2\\%I015"));
@@ -273,7 +295,7 @@ TEST(Val3Writer, FilesAreWellFormedXmlWithCs8Links) {
   const std::string dtx = Val3Application(three, "rx130b", o).at("bsRx130b.dtx");
   EXPECT_THAT(dtx, HasSubstr("link=\"BasicIO-2\\%I31\""));
   int three_links = 0;
-  CheckVal3Files(Val3Application(three, "rx130b", o), &three_links);
+  testing::CheckVal3Files(Val3Application(three, "rx130b", o), &three_links);
 }
 
 // The files as they are, against tests/io/golden/val3/ (BODYSPACE_UPDATE_GOLDEN=1 rewrites them

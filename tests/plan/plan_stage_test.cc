@@ -1,7 +1,6 @@
 #include "plan/plan_stage.h"
 
 #include <gtest/gtest.h>
-#include <tinyxml.h>
 
 #include <algorithm>
 #include <fstream>
@@ -9,6 +8,7 @@
 #include "datasets/scene_generator.h"
 #include "hw/interlock.h"
 #include "hw/sim.h"
+#include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/manifest.h"
 #include "io/program.h"
@@ -17,6 +17,7 @@
 #include "io/space_map_format.h"
 #include "io/val3_writer.h"
 #include "tests/io/test_dir.h"
+#include "tests/io/val3_check.h"
 #include "tests/plan/layout.h"
 #include "tests/plan/plan_fixture.h"
 
@@ -72,6 +73,22 @@ TEST(PlanStage, WritesAVerifiedProgramAndEveryRobotFormat) {
   EXPECT_EQ(slowed.arm_arm_violations, 0)
       << (slowed.messages.empty() ? "" : slowed.messages.front());
   EXPECT_TRUE(report.contains("interlocks"));
+  // The VAL3 files as written: well-formed, CS8 links, the approaches and descents as movel.
+  int links = 0, movel = 0;
+  for (const char* arm : {"rx130b", "tx90l"}) {
+    const std::string app = io::Val3ApplicationName(arm);
+    std::map<std::string, std::string> files;
+    for (const auto& e : std::filesystem::directory_iterator(out / "val3" / app)) {
+      files[e.path().filename().string()] = io::ReadFile(e.path());
+    }
+    EXPECT_EQ(files.size(), 8u);
+    bodyspace::testing::CheckVal3Files(files, &links);
+    for (std::size_t p = files["start.pgx"].find("movel("); p != std::string::npos;
+         p = files["start.pgx"].find("movel(", p + 1)) {
+      ++movel;
+    }
+  }
+  EXPECT_GT(movel, 0);
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "gantt.png"));
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "decision_1.png"));
   // An existing plan is not overwritten unless asked.
