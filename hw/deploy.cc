@@ -42,7 +42,7 @@ bool DeployOptions::IsValid(std::string* error) const {
 std::string DeploySummary::BriefReport() const {
   std::ostringstream s;
   s << "deploy " << arm << ": VAL3 application " << application << " (" << files.size()
-    << " files, mNom at " << speed_percent << " %) in " << folder.string();
+    << " files, motion at " << speed_percent << " %) in " << folder.string();
   return s.str();
 }
 

@@ -21,9 +21,13 @@ namespace bodyspace::hw {
 // come closer than `margin` must not overlap in time, so the program must order them: when its
 // steps, waits and interlocks already do, nothing is added; otherwise the step that starts
 // later in the plan gets an interlock on the other (io::ProgramStep::after: it starts when that
-// step has ended). An interlock is added only between steps the program leaves unordered, so
-// the order stays acyclic: no deadlock. Executed in any timing, two steps that run at once then
-// never conflict: the program stays safe when an arm runs slower (or faster) than planned.
+// step has ended). An arm also stands between two of its steps (waiting for an interlock) at
+// the pose they share, so the other arm's step is ordered against the whole run of consecutive
+// steps that conflict with it, before the first or after the last, never in between. An
+// interlock is added only between steps the program leaves unordered, so the order stays
+// acyclic: no deadlock. Executed in any timing, two steps that run at once then never
+// conflict, nor does a step with a pose an arm stands at meanwhile: the program stays safe when
+// an arm runs slower (or faster) than planned.
 //
 // An interlock that the planned times do not already satisfy (two conflicting steps the plan
 // overlapped in time, safe only by their timing) delays the later step; the program is then
@@ -53,14 +57,16 @@ struct InterlockSummary {
 };
 
 // The program with interlocks added (and retimed when one delays a step). Throws Error for
-// options that fail IsValid, a program arm the cell lacks, or a program that does not run to
-// its end (a deadlock in its own waits).
+// options that fail IsValid, a program arm the cell lacks, a program that does not run to its
+// end (a deadlock in its own waits), or one whose waits put a step of one arm between two
+// conflicting steps of another (no interlock can fix that: re-plan).
 io::Program AddInterlocks(const Cell& cell, const io::Scene& scene, const io::Program& program,
                           const InterlockOptions& options = {},
                           InterlockSummary* summary = nullptr);
 
 // True when no pair of steps of different arms whose volumes conflict can run at once: every
-// such pair is ordered by the program's steps, waits and interlocks. `unordered` (optional)
+// such step is ordered before or after the other arm's whole run of conflicting steps by the
+// program's steps, waits and interlocks. `unordered` (optional)
 // gets "<arm> step <i> / <arm> step <j>" for each pair that is not.
 bool FullyInterlocked(const Cell& cell, const io::Scene& scene, const io::Program& program,
                       const InterlockOptions& options = {},
