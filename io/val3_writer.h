@@ -28,10 +28,11 @@ namespace bodyspace::io {
 // stop.pgx clears the counter from the highest wire down, so that the count only falls on the
 // way, and the reader takes the wires from the lowest up, so that a read overlapping a reset
 // sees one of the reset's own intermediate counts. start.pgx clears the counter, reads it back
-// and checks that every peer's count is one its plan can have. A program wait "until step k of arm B has ended", and an interlock of a step on B's
-// step k (io::ProgramStep::after), become `call waitPeer(<B>, k + 1)`, which polls B's counter
-// wired to this controller's inputs. Monotonic counters cannot miss an edge, and the planner's
-// waits and interlocks form no cycle, so the handshake cannot deadlock.
+// and checks that every peer's count is one its plan can have. A program wait "until step k of arm
+// B has ended", and an interlock of a step on B's step k (io::ProgramStep::after), become `call
+// waitPeer(<B>, k + 1)`, which polls B's counter wired to this controller's inputs. Monotonic
+// counters cannot miss an edge, and the planner's waits and interlocks form no cycle, so the
+// handshake cannot deadlock.
 //
 // Motion: joint transits are the plan's samples as movej with joint blending (mBlend), the last
 // without (mStop); a straight TCP line (an approach, descent or insertion, found by
