@@ -1,6 +1,7 @@
 #include <iostream>
 
 #include "hw/sim_stage.h"
+#include "io/error.h"
 #include "io/stage.h"
 
 // Exit status: 0 safe and correct; 3 the program is unsafe, incorrect or cannot run (one line on
@@ -9,6 +10,7 @@ int main(int argc, char** argv) {
   using namespace bodyspace;
   hw::SimStageOptions o;
   bool no_figures = false, verbose = false, ignore_digest = false;
+  std::vector<std::string> slow;
   return io::StageMain(
       argc, argv, "sim", "execute a robot program on the true kinematics and check it",
       [&](CLI::App& app) -> std::function<int()> {
@@ -42,10 +44,25 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_flag("--ignore-scene-digest", ignore_digest,
                      "accept a program planned for another scene");
+        app.add_option("--slow", slow,
+                       "ARM=FACTOR: run ARM FACTOR times slower than planned, e.g. tx90l=2 "
+                       "(the interlocks, not the timing, must keep the arms apart; repeatable)");
         app.add_flag("-v,--verbose", verbose, "print the full report");
         return [&]() {
           o.figures = !no_figures;
           o.sim.check_scene_digest = !ignore_digest;
+          for (const std::string& s : slow) {
+            const std::size_t eq = s.find('=');
+            double factor = 0.0;
+            try {
+              factor = eq == std::string::npos ? 0.0 : std::stod(s.substr(eq + 1));
+            } catch (const std::exception&) {
+            }
+            if (eq == std::string::npos || !(factor > 0.0)) {
+              throw Error("--slow " + s + ": expected ARM=FACTOR, e.g. tx90l=2");
+            }
+            o.sim.arm_time_scale[s.substr(0, eq)] = factor;
+          }
           const hw::SimulationSummary summary = hw::RunSimStage(o);
           std::cout << (verbose ? summary.FullReport() : summary.BriefReport() + "\n") << "wrote "
                     << o.out_dir << "\n";

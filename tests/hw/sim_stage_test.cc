@@ -140,6 +140,18 @@ TEST(SimCommand, ExitsNonZeroNamingTheFirstViolation) {
                                    f.out + " --overwrite");
   EXPECT_EQ(ok.status, 0) << ok.output;
   EXPECT_THAT(ok.output, HasSubstr("sim: ok"));
+  // One arm twice slower: still safe (it is alone in the tray); a slowed arm must exist.
+  const CommandRun slow = RunCommand("--scene " + f.scene + " --program " + f.program + " --out " +
+                                     f.out + " --overwrite --slow rx130b=2");
+  EXPECT_EQ(slow.status, 0) << slow.output;
+  const CommandRun nobody = RunCommand("--scene " + f.scene + " --program " + f.program +
+                                       " --out " + f.out + " --overwrite --slow nobody=2");
+  EXPECT_EQ(nobody.status, 3) << nobody.output;
+  EXPECT_THAT(nobody.output, HasSubstr("arm_time_scale names arm \"nobody\""));
+  const CommandRun malformed = RunCommand("--scene " + f.scene + " --program " + f.program +
+                                          " --out " + f.out + " --overwrite --slow rx130b");
+  EXPECT_EQ(malformed.status, 1) << malformed.output;
+  EXPECT_THAT(malformed.output, HasSubstr("expected ARM=FACTOR"));
 
   {
     std::ofstream broken(f.program);
