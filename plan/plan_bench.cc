@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "hw/interlock.h"
 #include "hw/render.h"
 #include "hw/render_stage.h"
 #include "hw/scene_matching.h"
@@ -180,7 +181,9 @@ nlohmann::json PlanBenchRun::ToJson() const {
           {"objects_bounded", bounded},
           {"objects_within_bound", within_bound},
           {"holes_bounded", holes_bounded},
-          {"holes_within_bound", holes_within_bound}};
+          {"holes_within_bound", holes_within_bound},
+          {"slowed_2x_arm_arm_violations",
+           slowed_arm_arm >= 0 ? nlohmann::json(slowed_arm_arm) : nlohmann::json(nullptr)}};
 }
 
 std::string PlanBenchSummary::BriefReport() const {
@@ -413,6 +416,12 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         const hw::SimulationSummary sim = hw::Simulate(cell, judged, program, judge);
         r->verified = sim.ok();
         FromSimulation(sim, r);
+        // An accepted program must stay clear of the other arm when either arm runs twice
+        // slower than planned (its interlocks, not its timing, keep the arms apart).
+        if (r->verified) {
+          r->slowed_arm_arm =
+              hw::SimulateSlowedArms(cell, judged, program, 2.0, judge).arm_arm_violations;
+        }
       };
       std::vector<PlanBenchRun> runs;
       for (const char* name : kStrategies) {
@@ -511,7 +520,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
     for (const char* name : kStrategies) {
       std::vector<double> ms, ratio, waits, plan_s, clearance;
       std::vector<std::vector<double>> busy;
-      int runs = 0, verified = 0, completed = 0, inserted = 0, relocations = 0;
+      int runs = 0, verified = 0, completed = 0, inserted = 0, relocations = 0, slowed = 0;
       int unsafe = 0, failed_grasps = 0, failed_releases = 0, refused_parts = 0, refused_holes = 0,
           inserted_true = 0, inserted_compared = 0, max_frames = 0, bounded = 0, within = 0,
           holes_bounded = 0, holes_within = 0;
@@ -541,6 +550,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         completed += r.completed;
         inserted += r.inserted;
         relocations += r.relocations;
+        slowed += std::max(0, r.slowed_arm_arm);
         ms.push_back(r.makespan);
         waits.push_back(r.waits);
         if (r.ratio > 0.0) ratio.push_back(r.ratio);
@@ -567,6 +577,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
            clearance.empty() ? 0.0 : *std::min_element(clearance.begin(), clearance.end())},
           {"planning_time_median_s", Median(plan_s)},
           {"unsafe", unsafe},
+          {"slowed_2x_arm_arm_violations", slowed},
           {"failed_grasps", failed_grasps},
           {"failed_releases", failed_releases},
           {"refused_parts", refused_parts},

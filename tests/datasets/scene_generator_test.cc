@@ -154,8 +154,8 @@ TEST(SceneKinds, BadRequestsFailWithReasons) {
 }
 
 TEST(Reach, FarFuseIsReachedByNoArm) {
-  io::SceneObject far{"f", "fuse-14x51", {1.6, 0.1, 0.0}, 0.0, {}, std::nullopt};
-  io::SceneObject near_tx{"g", "fuse-14x51", {0.1, 0.4, 0.0}, 0.0, {}, std::nullopt};
+  io::SceneObject far{"f", "fuse-14x51", {1.6, 0.1, 0.0}, 0.0, {}, std::nullopt, std::nullopt};
+  io::SceneObject near_tx{"g", "fuse-14x51", {0.1, 0.4, 0.0}, 0.0, {}, std::nullopt, std::nullopt};
   EXPECT_EQ(ReachOf(ReferenceCell(), near_tx).arms, std::vector<std::string>{"tx90l"});
   EXPECT_TRUE(ReachOf(ReferenceCell(), far).arms.empty());
 }

@@ -6,7 +6,9 @@
 #include <fstream>
 
 #include "datasets/scene_generator.h"
+#include "hw/interlock.h"
 #include "hw/sim.h"
+#include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/manifest.h"
 #include "io/program.h"
@@ -15,6 +17,7 @@
 #include "io/space_map_format.h"
 #include "io/val3_writer.h"
 #include "tests/io/test_dir.h"
+#include "tests/io/val3_check.h"
 #include "tests/plan/layout.h"
 #include "tests/plan/plan_fixture.h"
 
@@ -55,6 +58,37 @@ TEST(PlanStage, WritesAVerifiedProgramAndEveryRobotFormat) {
   text << combined.rdbuf();
   const io::RosJointTrajectory all = io::RosTrajectoryFromYaml(text.str(), "combined.yaml");
   EXPECT_NEAR(all.points.back().time_from_start, program.Makespan(), 1e-6);
+  // The cell URDF's movable joints are combined.yaml's, in order.
+  TiXmlDocument urdf((out / "ros" / "cell.urdf").string().c_str());
+  ASSERT_TRUE(urdf.LoadFile()) << urdf.ErrorDesc();
+  std::vector<std::string> movable;
+  for (const TiXmlElement* j = urdf.RootElement()->FirstChildElement("joint"); j != nullptr;
+       j = j->NextSiblingElement("joint")) {
+    if (std::string(j->Attribute("type")) != "fixed") movable.push_back(j->Attribute("name"));
+  }
+  EXPECT_EQ(movable, all.joint_names);
+  // No arm-arm clearance rests on timing: the program stays safe with either arm 2x slower.
+  EXPECT_TRUE(hw::FullyInterlocked(f.cell, scene, program));
+  const hw::SlowedArmsResult slowed = hw::SimulateSlowedArms(f.cell, scene, program, 2.0);
+  EXPECT_EQ(slowed.arm_arm_violations, 0)
+      << (slowed.messages.empty() ? "" : slowed.messages.front());
+  EXPECT_TRUE(report.contains("interlocks"));
+  // The VAL3 files as written: well-formed, CS8 links, the approaches and descents as movel.
+  int links = 0, movel = 0;
+  for (const char* arm : {"rx130b", "tx90l"}) {
+    const std::string app = io::Val3ApplicationName(arm);
+    std::map<std::string, std::string> files;
+    for (const auto& e : std::filesystem::directory_iterator(out / "val3" / app)) {
+      files[e.path().filename().string()] = io::ReadFile(e.path());
+    }
+    EXPECT_EQ(files.size(), 8u);
+    bodyspace::testing::CheckVal3Files(files, &links);
+    for (std::size_t p = files["start.pgx"].find("movel("); p != std::string::npos;
+         p = files["start.pgx"].find("movel(", p + 1)) {
+      ++movel;
+    }
+  }
+  EXPECT_GT(movel, 0);
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "gantt.png"));
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "decision_1.png"));
   // An existing plan is not overwritten unless asked.
