@@ -93,11 +93,11 @@ bool WorldOptions::IsValid(std::string* error) const {
          check_margins(insertion_margins, "insertion_margins");
 }
 
-namespace {
-
 double LessInQuadrature(double tolerance, double margin) {
   return margin >= tolerance ? 0.0 : std::sqrt(tolerance * tolerance - margin * margin);
 }
+
+namespace {
 
 double MarginOf(const std::map<std::string, double>& margins, const std::string& key) {
   const auto it = margins.find(key);

@@ -28,6 +28,11 @@ inline constexpr double kMinApproachHeight = 0.045;
 
 // Tolerances of the world's rules (cell.md: grasp within 2 mm and 3 deg, release into a hole
 // within 1.0 mm thanks to the 1.5 mm chamfer).
+// What a tolerance leaves once an independent error bound is taken off it: sqrt(t^2 - m^2),
+// 0 when the bound is the whole tolerance or more. The pose bound of a detected object and the
+// error of what the planner believes of an arm come off the world's tolerances this way.
+double LessInQuadrature(double tolerance, double margin);
+
 struct WorldOptions {
   double grasp_position_tolerance = 0.002;           // m, TCP from the part's grasp point
   double grasp_axis_tolerance = 3.0 * M_PI / 180.0;  // rad, gripper axis from vertical

@@ -16,12 +16,11 @@ std::string Mm(double m) {
   return s.str();
 }
 
-// What a tolerance leaves once an independent bound is taken off (as hw::WorldOptions does).
-double LeftOf(double tolerance, double bound) {
-  hw::WorldOptions w;
-  w.insertion_tolerance = tolerance;
-  w.insertion_margins["x"] = bound;
-  return w.InsertionToleranceFor("x");
+// A free hole's bound: its stand's position bound and the yaw bound at the hole's offset from
+// the stand's centre.
+double HoleBound(const io::SceneObject& stand, const io::HoleInWorld& hole, double* offset) {
+  *offset = std::hypot(hole.top.x() - stand.position.x(), hole.top.y() - stand.position.y());
+  return stand.uncertainty->BoundAt(*offset);
 }
 
 }  // namespace
@@ -41,22 +40,18 @@ UncertaintyScreen ScreenUncertainty(const io::Catalogue& catalogue, const io::Sc
     if (!kind.IsStand()) {
       // The fingers centre a part they close on within the capture range: a part off by more
       // is missed or knocked over.
-      if (LeftOf(world.grasp_position_tolerance, u.bound_xy) < kMinReachBudget) {
+      if (hw::LessInQuadrature(world.grasp_position_tolerance, u.bound_xy) < kMinReachBudget) {
         out.refused_parts.push_back(
             {o.id, "pose uncertain: " + Mm(u.bound_xy) + " mm at 99 %, capture range " +
                        Mm(world.grasp_position_tolerance) + " mm; look again"});
       }
       continue;
     }
-    std::vector<io::HoleSpec> sorted = kind.holes;
-    std::sort(sorted.begin(), sorted.end(),
-              [](const io::HoleSpec& a, const io::HoleSpec& b) { return a.local_x < b.local_x; });
-    const std::vector<io::HoleInWorld> holes = io::HolesOf(o, kind);
-    for (std::size_t h = 0; h < holes.size(); ++h) {
-      if (holes[h].filled) continue;
-      const double offset = std::abs(sorted[h].local_x);
-      const double bound = u.BoundAt(offset);
-      if (LeftOf(world.insertion_tolerance, bound) >= kMinReachBudget) continue;
+    for (const io::HoleInWorld& hole : io::HolesOf(o, kind)) {
+      if (hole.filled) continue;
+      double offset = 0.0;
+      const double bound = HoleBound(o, hole, &offset);
+      if (hw::LessInQuadrature(world.insertion_tolerance, bound) >= kMinReachBudget) continue;
       std::ostringstream why;
       why.precision(2);
       why << "pose uncertain: " << Mm(bound) << " mm at 99 % (" << o.id << " " << Mm(u.bound_xy)
@@ -67,7 +62,7 @@ UncertaintyScreen ScreenUncertainty(const io::Catalogue& catalogue, const io::Sc
         why << " leaves the arm under " << Mm(kMinReachBudget) << " mm";
       }
       why << "; look again";
-      out.refused_holes.push_back({holes[h].name, why.str()});
+      out.refused_holes.push_back({hole.name, why.str()});
     }
   }
   return out;
@@ -98,9 +93,9 @@ void SetDetectionMargins(const io::Catalogue& catalogue, const io::Scene& scene,
       continue;
     }
     for (const io::HoleInWorld& h : io::HolesOf(o, kind)) {
-      const double offset = std::hypot(h.top.x() - o.position.x(), h.top.y() - o.position.y());
+      double offset = 0.0;
       double& i = sim->world.insertion_margins[h.name];
-      i = std::max(i, o.uncertainty->BoundAt(offset));
+      i = std::max(i, HoleBound(o, h, &offset));
     }
   }
 }

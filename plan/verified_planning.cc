@@ -160,10 +160,7 @@ hw::SimOptions BeliefSimOptions(const hw::SimOptions& sim, double belief_error) 
   // Off the tolerances in quadrature, like an object's pose bound (hw::WorldOptions): the
   // belief's error and the object's are independent.
   auto less = [&](double tolerance) {
-    hw::WorldOptions w;
-    w.insertion_tolerance = tolerance;
-    w.insertion_margins["belief"] = belief_error;
-    return std::max(kSliver, w.InsertionToleranceFor("belief"));
+    return std::max(kSliver, hw::LessInQuadrature(tolerance, belief_error));
   };
   o.world.grasp_position_tolerance = less(sim.world.grasp_position_tolerance);
   o.world.insertion_tolerance = less(sim.world.insertion_tolerance);
