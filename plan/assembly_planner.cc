@@ -32,7 +32,26 @@ bool AssemblyPlannerOptions::IsValid(std::string* error) const {
   }
   if (!(map_coverage > 0.0)) return fail("map_coverage: must be > 0 m");
   if (max_sub_tasks < 1) return fail("max_sub_tasks: must be >= 1");
+  if (!lookahead.IsValid(&nested)) return fail("lookahead." + nested);
+  if (lookahead_max_parts < 0) return fail("lookahead_max_parts: must be >= 0");
+  if (!optimum.IsValid(&nested)) return fail("optimum." + nested);
   return true;
+}
+
+std::string AssignmentReport::BriefReport() const {
+  std::ostringstream s;
+  s.precision(4);
+  if (!looked_ahead) return "assignment by reward field";
+  s << "look-ahead " << (kept_lookahead ? "kept" : "not kept") << ": makespan "
+    << lookahead_makespan << " s against the reward field's " << field_makespan
+    << " s; on the model " << model_start << " -> " << model_makespan << " s (" << model_parts
+    << " parts, " << model_holes << " holes, " << evaluations << " schedules, " << model_time
+    << " s)";
+  if (optimum != OwnOptimumStatus::kNotRun) {
+    s << "; own optimum " << ToString(optimum) << " " << optimum_makespan << " s (bound "
+      << optimum_bound << " s, " << optimum_nodes << " nodes)";
+  }
+  return s.str();
 }
 
 const char* ToString(PlanStatus status) {

@@ -15,7 +15,9 @@
 #include "plan/arm_models.h"
 #include "plan/assembly_problem.h"
 #include "plan/motion_checker.h"
+#include "plan/own_optimum.h"
 #include "plan/pmp.h"
+#include "plan/schedule_search.h"
 
 namespace bodyspace::plan {
 
@@ -78,6 +80,19 @@ struct AssemblyPlannerOptions {
   bool holes_by_reward = true;
   // Cooperation by relocation to the empty area of the shared workspace.
   bool relocation = true;
+  // Which arm takes which part into which hole, and when. The paper's rule decides as each arm
+  // becomes free (its reward field, the stands to complete); the look-ahead plans the whole
+  // layout on the planner's own cycle times (plan/schedule_search.h), the arms follow that
+  // schedule and the paper's rule takes whatever it leaves (relocations among them). Both plans
+  // are made and the better kept (most insertions, then stands, then the shortest makespan), so
+  // the look-ahead never costs a part, a stand or a second.
+  enum class Assignment { kRewardField, kLookAhead };
+  Assignment assignment = Assignment::kLookAhead;
+  LookAheadOptions lookahead;
+  int lookahead_max_parts = 64;  // larger layouts: the reward field's rule alone
+  // The own optimum on the same model (the benchmark's reference): costly, not needed to plan.
+  bool own_optimum = false;
+  OwnOptimumOptions optimum;
   learn::ActivityOptions activity;
   learn::SharedWorkspaceOptions shared;
   learn::EmptyAreaOptions empty_area;
@@ -132,6 +147,29 @@ struct UnplacedPart {
   std::string reason;
 };
 
+// How the parts were assigned (AssemblyPlannerOptions::assignment).
+struct AssignmentReport {
+  bool looked_ahead = false;        // the look-ahead ran
+  bool kept_lookahead = false;      // its plan was the better one
+  int field_completed = 0;          // stands the reward field's plan completes
+  double field_makespan = 0.0;      // s, the reward field's plan
+  double lookahead_makespan = 0.0;  // s, the plan following the look-ahead's schedule
+  double model_start = 0.0;         // s, the best start of the search on the model
+  double model_makespan = 0.0;      // s, the look-ahead's schedule on the model
+  int model_parts = 0;              // parts and free holes in the model
+  int model_holes = 0;
+  int evaluations = 0;
+  double model_time = 0.0;  // s, building the model and searching it
+  // AssemblyPlannerOptions::own_optimum: the model's optimum.
+  OwnOptimumStatus optimum = OwnOptimumStatus::kNotRun;
+  double optimum_makespan = 0.0;  // s
+  double optimum_bound = 0.0;     // s
+  int optimum_insertions = 0;
+  long optimum_nodes = 0;
+  double optimum_time = 0.0;  // s of search, within model_time
+  std::string BriefReport() const;
+};
+
 struct PlanResult {
   PlanStatus status = PlanStatus::kNotRun;
   std::string message;
@@ -146,6 +184,8 @@ struct PlanResult {
   double makespan = 0.0;       // s
   int reaches = 0;             // PMP internal simulations
   double planning_time = 0.0;  // s
+  int completed = 0;           // stands every hole of which holds a part at the end
+  AssignmentReport assignment;
 
   bool ok() const {
     return status == PlanStatus::kComplete || status == PlanStatus::kPartial ||

@@ -11,7 +11,7 @@ int main(int argc, char** argv) {
   using namespace bodyspace;
   plan::PlanBenchOptions o;
   std::string kinds = "all";
-  bool no_figures = false, no_exact = false;
+  bool no_figures = false, no_exact = false, no_field = false, no_own_optimum = false;
   std::string scenes = "detected";
   std::string engineered_kinematics = "exact";
   std::vector<std::string> calibrations;
@@ -65,6 +65,16 @@ int main(int argc, char** argv) {
         plan->add_option("--calibration", calibrations,
                          "ARM=DIR: an arm's calibration artifact, for calibrated kinematics");
         plan->add_flag("--no-figures", no_figures, "do not write the box plots");
+        plan->add_flag("--no-field", no_field,
+                       "do not also run the neural planner with the paper's assignment by reward "
+                       "field alone (strategy 'field', the look-ahead's baseline)");
+        plan->add_flag("--no-own-optimum", no_own_optimum,
+                       "do not search the look-ahead's model for its optimum (the cell's own)");
+        plan->add_option("--scaling", o.scaling_fuses,
+                         "FUSES,...: also time planning on random layouts of this many fuses")
+            ->delimiter(',');
+        plan->add_option("--scaling-seeds", o.scaling_seeds, "layouts per --scaling size")
+            ->capture_default_str();
         return [&]() {
           o.figures = !no_figures;
           o.engineered.planner.cell.kinematics =
@@ -74,6 +84,8 @@ int main(int argc, char** argv) {
           o.exact.cell.kinematics = o.engineered.planner.cell.kinematics;
           o.exact.cell.calibrated_urdfs = o.engineered.planner.cell.calibrated_urdfs;
           o.run_exact = !no_exact;
+          o.field_too = !no_field;
+          o.own_optimum = !no_own_optimum;
           o.detected_scenes = scenes == "detected";
           if (kinds != "all") {
             o.kinds.clear();

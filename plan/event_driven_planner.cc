@@ -3,13 +3,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <sstream>
 
 #include "hw/world.h"
 #include "io/error.h"
 #include "learn/space_objects.h"
+#include "plan/cycle_schedule.h"
 #include "plan/jaw_clearance.h"
+#include "plan/own_optimum.h"
+#include "plan/schedule_search.h"
 
 namespace bodyspace::plan {
 namespace {
@@ -145,14 +149,17 @@ struct ReachEntry {
 
 class Session {
  public:
+  // `reach_cache`: reaches from home by target, shared by the sessions of one problem (the
+  // reward field's plan and the look-ahead's ask for the same ones).
   Session(const PlanningSpace& space, const AssemblyPlannerOptions& options,
-          const AssemblyProblem& problem)
+          const AssemblyProblem& problem, std::map<std::string, ReachEntry>* reach_cache)
       : space_(space),
         options_(options),
         problem_(problem),
         checker_(options.motion),
         activity_(options.activity),
-        builder_(space.cell(), problem.scene, options.timing) {
+        builder_(space.cell(), problem.scene, options.timing),
+        reach_cache_(*reach_cache) {
     const int n = space.num_arms();
     for (int a = 0; a < n; ++a) {
       const hw::Arm& arm = space.arm(a);
@@ -241,12 +248,110 @@ class Session {
     bool free_hole = false;
     for (const Hole& h : holes_) free_hole = free_hole || !h.taken;
     result.SetStatusFromOutcome(free_hole);
+    for (const Stand& st : stands_) {
+      result.completed += st.Taken(holes_) == static_cast<int>(st.holes.size()) ? 1 : 0;
+    }
     std::ostringstream m;
     m << result.insertions << " insertions, " << result.relocations << " relocations, "
       << result.unplaced.size() << " parts left";
     result.message = m.str();
     result.planning_time = std::chrono::duration<double>(Clock::now() - start).count();
     return result;
+  }
+
+  // The look-ahead's model of what is left to do (plan/cycle_schedule.h), from the same reaches
+  // the cycles are planned from. `part_of` / `hole_of` map the model's slots to the session's.
+  CycleModel BuildCycleModel(std::vector<int>* part_of, std::vector<int>* hole_of) {
+    CycleModel m;
+    const int n = space_.num_arms();
+    m.num_arms = n;
+    m.threshold = checker_.options().threshold;
+    m.serialise_all = options_.serialise_all;
+    std::map<std::string, int> kinds;
+    auto kind_of = [&](const std::string& k) {
+      return kinds.emplace(k, static_cast<int>(kinds.size())).first->second;
+    };
+    std::map<int, int> stand_of;
+    for (int i = 0; i < static_cast<int>(parts_.size()); ++i) {
+      const Part& p = parts_[i];
+      if (!p.on_tray || p.claimed) continue;
+      m.parts.push_back({p.id, kind_of(p.kind->name)});
+      part_of->push_back(i);
+    }
+    for (int h = 0; h < static_cast<int>(holes_.size()); ++h) {
+      if (holes_[h].taken) continue;
+      const int st = holes_[h].stand;
+      if (!stand_of.count(st)) {
+        stand_of[st] = static_cast<int>(m.stands.size());
+        m.stands.push_back({static_cast<int>(stands_[st].holes.size()), stands_[st].Taken(holes_)});
+      }
+      m.holes.push_back({holes_[h].geometry.name, kind_of(holes_[h].accepts), stand_of[st]});
+      hole_of->push_back(h);
+    }
+    m.Allocate();
+    const io::Catalogue& catalogue = space_.cell().catalogue();
+    for (int a = 0; a < n; ++a) {
+      const hw::Joints& home = space_.arm(a).home();
+      auto time = [&](const hw::Joints& from, const hw::Joints& to) {
+        const hw::TrajectoryTimingResult t =
+            hw::TimeJointPath({from, to}, space_.arm(a).model, options_.timing);
+        return t.ok() ? t.path.duration() : CycleModel::kNever;
+      };
+      auto footprint = [&](std::initializer_list<hw::Joints> qs) {
+        CycleModel::Footprint f;
+        for (const hw::Joints& q : qs) {
+          const PredictedMotion pm = checker_.Predict(bodies_[a], {0.0}, {q});
+          f.push_back(pm.flange.front());
+          f.push_back(pm.wrist.front());
+        }
+        return f;
+      };
+      std::vector<const ReachEntry*> at_hole(m.holes.size(), nullptr);
+      for (std::size_t k = 0; k < m.holes.size(); ++k) {
+        const Hole& h = holes_[(*hole_of)[k]];
+        const io::ObjectKind& kind = catalogue.Get(h.accepts);
+        const Eigen::Vector3d point = hw::InsertionPointOf(h.geometry, kind);
+        if (!InSpace(a, point)) continue;
+        const ReachEntry& e = ReachPoint(a, point, InsertionPrecision(h, point));
+        if (!e.ok) continue;
+        at_hole[k] = &e;
+        const int i = m.PlaceIndex(a, static_cast<int>(k));
+        m.place[i] = 2.0 * time(e.above.q, e.at.q) + options_.gripper_time + time(e.above.q, home);
+        m.place_footprint[i] = footprint({e.above.q, e.at.q});
+      }
+      for (std::size_t k = 0; k < m.parts.size(); ++k) {
+        const Part& p = parts_[(*part_of)[k]];
+        if (problem_.Excluded(Name(a), p.id) || !InSpace(a, GraspPoint(p))) continue;
+        const ReachEntry& g = ReachPoint(a, GraspPoint(p), GraspPrecision(p));
+        if (!g.ok) continue;
+        const int i = m.PickIndex(a, static_cast<int>(k));
+        m.pick[i] = time(home, g.above.q) + 2.0 * time(g.above.q, g.at.q) + options_.gripper_time;
+        m.pick_footprint[i] = footprint({g.above.q, g.at.q});
+        for (std::size_t j = 0; j < m.holes.size(); ++j) {
+          if (at_hole[j] == nullptr || m.holes[j].kind != m.parts[k].kind) continue;
+          if (problem_.ExcludedPlacement(Name(a), p.id, m.holes[j].name)) continue;
+          const hw::Joints& to = at_hole[j]->above.q;
+          const int t = m.TransitIndex(a, static_cast<int>(k), static_cast<int>(j));
+          m.transit[t] = time(g.above.q, to);
+          m.transit_footprint[t] = footprint({hw::Joints(0.5 * (g.above.q + to))});
+        }
+      }
+    }
+    return m;
+  }
+
+  // The arms follow `schedule` (of a model built by BuildCycleModel with these maps) before
+  // the reward field's rule decides anything.
+  void Follow(const CycleSchedule& schedule, const std::vector<int>& part_of,
+              const std::vector<int>& hole_of) {
+    planned_.assign(space_.num_arms(), {});
+    reserved_.assign(parts_.size(), 0);
+    for (int a = 0; a < static_cast<int>(schedule.arms.size()); ++a) {
+      for (const PlannedCycle& c : schedule.arms[a]) {
+        planned_[a].emplace_back(part_of[c.part], hole_of[c.hole]);
+        reserved_[part_of[c.part]] = 1;
+      }
+    }
   }
 
  private:
@@ -886,19 +991,50 @@ class Session {
     Cycle cycle;
   };
 
+  // The paper's ranking of a part for an arm: the map's activity from the part's centroid
+  // times the reward.
+  double Score(int a, const Part& p) const {
+    learn::Points3 input(1, 3);
+    input.row(0) = (p.position + Eigen::Vector3d(0, 0, 0.5 * p.kind->height)).transpose();
+    const Eigen::VectorXd x = activity_.PerInput(space_.models(a).map, input).col(0);
+    return x.dot(space_.models(a).reward.values());
+  }
+
+  // The arm's next cycle of the look-ahead's schedule that can still be planned; a cycle
+  // whose part or hole went elsewhere, or that PMP does not plan, is dropped.
+  std::optional<Choice> NextPlanned(int a, Decision* decision) {
+    if (planned_.empty()) return std::nullopt;
+    while (!planned_[a].empty()) {
+      const auto [i, h] = planned_[a].front();
+      planned_[a].pop_front();
+      reserved_[i] = 0;
+      Part& p = parts_[i];
+      if (!p.on_tray || p.claimed || holes_[h].taken || problem_.Excluded(Name(a), p.id) ||
+          problem_.ExcludedPlacement(Name(a), p.id, holes_[h].geometry.name))
+        continue;
+      std::string why;
+      bool part_side = false;
+      auto c = PlanCycle(a, p, InsertionPoint(holes_[h], p), h, &why, &part_side);
+      if (!c) {
+        p.last_failure = why;
+        continue;
+      }
+      const double score = Score(a, p);
+      decision->ranking.push_back({p.id, score});
+      return Choice{i, h, -1, score, std::move(*c)};
+    }
+    return std::nullopt;
+  }
+
   std::optional<Choice> Decide(int a, Decision* decision) {
-    const learn::SpaceMap& map = space_.models(a).map;
-    const learn::RewardField& reward = space_.models(a).reward;
+    if (auto planned = NextPlanned(a, decision)) return planned;
     std::vector<std::pair<double, int>> ranked;
     for (int i = 0; i < static_cast<int>(parts_.size()); ++i) {
       const Part& p = parts_[i];
       if (!p.on_tray || p.claimed || problem_.Excluded(Name(a), p.id)) continue;
+      if (!reserved_.empty() && reserved_[i]) continue;
       if (!InSpace(a, GraspPoint(p))) continue;
-      // The paper's ranking: the map's activity from the part's centroid times the reward.
-      learn::Points3 input(1, 3);
-      input.row(0) = (p.position + Eigen::Vector3d(0, 0, 0.5 * p.kind->height)).transpose();
-      const Eigen::VectorXd x = activity_.PerInput(map, input).col(0);
-      ranked.push_back({x.dot(reward.values()), i});
+      ranked.push_back({Score(a, p), i});
     }
     std::sort(ranked.begin(), ranked.end(), [](const auto& x, const auto& y) {
       return x.first != y.first ? x.first > y.first : x.second < y.second;
@@ -1206,7 +1342,11 @@ class Session {
   std::vector<Part> parts_;
   std::vector<Hole> holes_;
   std::vector<Stand> stands_;
-  std::map<std::string, ReachEntry> reach_cache_;
+  std::map<std::string, ReachEntry>& reach_cache_;
+  // The look-ahead's schedule: per arm the (part, hole) cycles still to run, in order, and the
+  // parts one of them holds for an arm (the reward field's rule leaves them alone).
+  std::vector<std::deque<std::pair<int, int>>> planned_;
+  std::vector<char> reserved_;
   std::vector<std::unique_ptr<Cycle>> cycles_;
   std::vector<Placed> placed_;
   int reaches_ = 0;
@@ -1227,8 +1367,64 @@ PlanResult EventDrivenPlanner::Solve(const AssemblyProblem& problem) {
     result.message = error;
     return result;
   }
-  Session session(space_, options_, problem);
-  return session.Run();
+  std::map<std::string, ReachEntry> reaches;
+  Session field(space_, options_, problem, &reaches);
+  PlanResult by_field = field.Run();
+  if (options_.assignment != AssemblyPlannerOptions::Assignment::kLookAhead) return by_field;
+  const auto start = Clock::now();
+  Session ahead(space_, options_, problem, &reaches);
+  std::vector<int> part_of, hole_of;
+  const CycleModel model = ahead.BuildCycleModel(&part_of, &hole_of);
+  if (static_cast<int>(model.parts.size()) > options_.lookahead_max_parts) return by_field;
+  // The reward field's plan as a schedule of the model: the search starts from it, so that
+  // it finds at least as good a schedule.
+  CycleSchedule from_field;
+  from_field.arms.assign(model.num_arms, {});
+  {
+    std::map<std::string, int> part_slot, hole_slot;
+    for (std::size_t k = 0; k < model.parts.size(); ++k) part_slot[model.parts[k].id] = k;
+    for (std::size_t k = 0; k < model.holes.size(); ++k) hole_slot[model.holes[k].name] = k;
+    for (const SubTask& t : by_field.sub_tasks) {
+      if (!t.hole || !part_slot.count(t.part) || !hole_slot.count(*t.hole)) continue;
+      const PlannedCycle c{part_slot[t.part], hole_slot[*t.hole]};
+      if (model.Feasible(t.arm, c.part, c.hole)) from_field.arms[t.arm].push_back(c);
+    }
+  }
+  const LookAheadResult searched = ImproveSchedule(model, {from_field}, options_.lookahead);
+  AssignmentReport report;
+  report.looked_ahead = true;
+  report.field_completed = by_field.completed;
+  report.field_makespan = by_field.makespan;
+  report.model_start = searched.start.makespan;
+  report.model_makespan = searched.outcome.makespan;
+  report.model_parts = static_cast<int>(model.parts.size());
+  report.model_holes = static_cast<int>(model.holes.size());
+  report.evaluations = searched.evaluations;
+  if (options_.own_optimum) {
+    const OwnOptimum best = SolveOwnOptimum(model, searched.schedule, options_.optimum);
+    report.optimum = best.status;
+    report.optimum_makespan = best.outcome.makespan;
+    report.optimum_bound = best.lower_bound;
+    report.optimum_insertions = best.outcome.insertions;
+    report.optimum_nodes = best.nodes;
+    report.optimum_time = best.search_time;
+  }
+  report.model_time = std::chrono::duration<double>(Clock::now() - start).count();
+  ahead.Follow(searched.schedule, part_of, hole_of);
+  PlanResult by_schedule = ahead.Run();
+  report.lookahead_makespan = by_schedule.makespan;
+  auto better = [](const PlanResult& x, const PlanResult& y) {
+    if (x.insertions != y.insertions) return x.insertions > y.insertions;
+    if (x.completed != y.completed) return x.completed > y.completed;
+    return x.makespan < y.makespan - 1e-9;
+  };
+  const double planning = by_field.planning_time + by_schedule.planning_time + report.model_time;
+  report.kept_lookahead = better(by_schedule, by_field);
+  PlanResult& kept = report.kept_lookahead ? by_schedule : by_field;
+  kept.planning_time = planning;
+  kept.reaches = by_field.reaches + by_schedule.reaches;
+  kept.assignment = report;
+  return std::move(kept);
 }
 
 }  // namespace bodyspace::plan

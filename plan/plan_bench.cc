@@ -121,7 +121,7 @@ void BoxPlot(const std::vector<std::string>& labels, const std::vector<std::vect
 }
 
 // Every strategy a bench may run, in the tables' order; "learnt" only with learnt_reward.
-const char* kStrategies[] = {"neural", "learnt", "engineered", "exact"};
+const char* kStrategies[] = {"neural", "field", "learnt", "engineered", "exact"};
 
 }  // namespace
 
@@ -137,6 +137,10 @@ bool PlanBenchOptions::IsValid(std::string* error) const {
   }
   if (seeds < 1) return fail("seeds: must be >= 1, got " + std::to_string(seeds));
   if (frames < 1 || frames > 30) return fail("frames: must be in 1..30");
+  for (int f : scaling_fuses) {
+    if (f < 1 || f > 64) return fail("scaling_fuses: each must be in 1..64, got " + std::to_string(f));
+  }
+  if (scaling_seeds < 1) return fail("scaling_seeds: must be >= 1");
   if (!(detection_margin >= 0.0 && detection_margin <= 0.05))
     return fail("detection_margin: must be in [0, 0.05] m");
   if (out_dir.empty()) return fail("out_dir: an output directory is required");
@@ -168,6 +172,11 @@ nlohmann::json PlanBenchRun::ToJson() const {
           {"min_arm_clearance_m", min_clearance},
           {"busy_share", busy_share},
           {"proven_optimal", proven},
+          {"own_optimum_s", own_optimum > 0.0 ? nlohmann::json(own_optimum) : nlohmann::json()},
+          {"own_optimum_proven", own_proven},
+          {"makespan_over_own_optimum",
+           own_ratio > 0.0 ? nlohmann::json(own_ratio) : nlohmann::json()},
+          {"lookahead_kept", lookahead_kept},
           {"emitted", emitted},
           {"unsafe", unsafe},
           {"failed_grasps", failed_grasps},
@@ -254,6 +263,21 @@ std::string PlanBenchSummary::FullReport() const {
           << Fixed(l["makespan_over_default_median"].get<double>(), 3) << "); fewer stands on "
           << l["seeds_completing_fewer_than_default"].get<int>() << " layouts.\n";
       }
+      if (per.contains("field") && per["neural"].contains("makespan_median_over_field_median")) {
+        const nlohmann::json& n = per["neural"];
+        s << "\nLook-ahead vs the reward field's assignment: median makespan "
+          << Fixed(n["makespan_median_s"].get<double>()) << " s vs "
+          << Fixed(per["field"]["makespan_median_s"].get<double>()) << " s (ratio of medians "
+          << Fixed(n["makespan_median_over_field_median"].get<double>(), 3)
+          << ", median of per-layout ratios " << Fixed(n["makespan_over_field_median"].get<double>(), 3)
+          << "); fewer stands on " << n["seeds_completing_fewer_than_field"].get<int>()
+          << " layouts; the look-ahead's plan kept on " << n["lookahead_kept"].get<int>()
+          << ". Makespan / own optimum (the model's): median "
+          << Fixed(n["own_ratio_median"].get<double>(), 3) << ", p90 "
+          << Fixed(n["own_ratio_p90"].get<double>(), 3) << " over "
+          << n["own_ratio_count"].get<int>() << " layouts, " << n["own_optima_proven"].get<int>()
+          << " optima proven.\n";
+      }
       s << "\nFloors: ";
       for (const auto& [floor, ok] : per["floors"].items()) {
         s << floor << " " << (ok.is_null() ? "n/a" : ok.get<bool>() ? "met" : "MISSED") << "; ";
@@ -314,6 +338,9 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
                                                         perception::PerceptionOptions{});
   }
   VerifiedPlanningOptions neural_options = options.neural;
+  neural_options.planner.own_optimum = options.own_optimum;
+  VerifiedPlanningOptions field_options = options.neural;
+  field_options.planner.assignment = AssemblyPlannerOptions::Assignment::kRewardField;
   EngineeredVerifiedOptions engineered_options = options.engineered;
 
   int perception_failures = 0, unseen = 0, phantoms = 0;
@@ -426,6 +453,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       std::vector<PlanBenchRun> runs;
       for (const char* name : kStrategies) {
         if (std::string(name) == "learnt" && !options.learnt_reward) continue;
+        if (std::string(name) == "field" && !options.field_too) continue;
         PlanBenchRun r = base;
         r.strategy = name;
         if (!layout.success) {
@@ -434,27 +462,41 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
           continue;
         }
         const std::string strategy = name;
-        if (strategy == "neural" || strategy == "learnt" || strategy == "engineered") {
-          if (strategy == "neural" && !neural) {
+        if (strategy == "neural" || strategy == "field" || strategy == "learnt" ||
+            strategy == "engineered") {
+          if ((strategy == "neural" || strategy == "field") && !neural) {
             r.note = "no models given";
           } else {
             // Verification on a detected scene allows for each object's pose bound; the final
             // judgement on the true layout does not.
-            VerifiedPlanningOptions on_seen = neural_options;
+            VerifiedPlanningOptions on_seen = strategy == "field" ? field_options : neural_options;
             EngineeredVerifiedOptions engineered_on_seen = engineered_options;
             SetDetectionMargins(cell.catalogue(), seen, options.detection_margin, &on_seen.sim);
             SetDetectionMargins(cell.catalogue(), seen, options.detection_margin,
                                 &engineered_on_seen.sim);
-            const VerifiedPlan v = strategy == "neural" ? PlanAndVerify(*space, seen, on_seen)
+            const VerifiedPlan v = strategy == "neural" || strategy == "field"
+                                       ? PlanAndVerify(*space, seen, on_seen)
                                    : strategy == "learnt"
                                        ? PlanAndVerify(*learnt_space, seen, on_seen)
                                        : PlanAndVerifyEngineered(cell, seen, engineered_on_seen);
             FromPlan(v, &r);
+            const AssignmentReport& assigned = v.plan.assignment;
+            r.lookahead_kept = assigned.kept_lookahead;
+            if (assigned.optimum == OwnOptimumStatus::kOptimal ||
+                assigned.optimum == OwnOptimumStatus::kTimeout) {
+              r.own_optimum = assigned.optimum_makespan;
+              r.own_proven = assigned.optimum == OwnOptimumStatus::kOptimal;
+              // The search's time is the reference's, not the planner's.
+              r.planning_time -= assigned.optimum_time;
+            }
             // Verified on what the planner believes (the detected scene, the arms' belief);
             // judged on the true layout by the arms as built.
             if (v.verified) {
               judge_program(v.plan.program, &r);
               r.unsafe = !r.verified;
+              if (r.verified && r.own_optimum > 0.0 &&
+                  assigned.optimum_insertions == v.plan.insertions && v.plan.relocations == 0)
+                r.own_ratio = r.makespan / r.own_optimum;
             }
             // The reference: the same planner on the true layout.
             if (perceiver && options.plan_true_too && strategy == "neural") {
@@ -685,12 +727,102 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
             l["makespan_median_over_default_median"].get<double>() <= 0.95;
       }
     }
+    // What the look-ahead must achieve against the paper's assignment by reward field.
+    if (per.contains("neural") && per.contains("field")) {
+      std::vector<double> own, paired;
+      int proven = 0, fewer = 0, kept = 0;
+      for (const PlanBenchRun& n : summary.runs) {
+        if (n.kind != kname || n.strategy != "neural" || !n.verified) continue;
+        if (n.own_ratio > 0.0) {
+          own.push_back(n.own_ratio);
+          proven += n.own_proven;
+        }
+        kept += n.lookahead_kept;
+        for (const PlanBenchRun& f : summary.runs) {
+          if (f.kind != kname || f.seed != n.seed || f.strategy != "field" || !f.verified) continue;
+          fewer += n.completed < f.completed;
+          if (f.makespan > 0.0) paired.push_back(n.makespan / f.makespan);
+        }
+      }
+      nlohmann::json& n = per["neural"];
+      n["own_ratio_median"] = Median(own);
+      n["own_ratio_p90"] = own.empty() ? std::nan("") : Quantile(own, 0.9);
+      n["own_ratio_count"] = own.size();
+      n["own_optima_proven"] = proven;
+      n["lookahead_kept"] = kept;
+      n["seeds_completing_fewer_than_field"] = fewer;
+      n["makespan_over_field_median"] = Median(paired);
+      const double of_medians =
+          n["makespan_median_s"].get<double>() / per["field"]["makespan_median_s"].get<double>();
+      n["makespan_median_over_field_median"] = of_medians;
+      nlohmann::json& floors = per["floors"];
+      if (!floors.is_object()) floors = nlohmann::json::object();
+      floors["lookahead_completes_as_many_as_field"] = fewer == 0;
+      floors["lookahead_median_makespan_not_above_field"] =
+          std::isfinite(of_medians) ? nlohmann::json(of_medians <= 1.0 + 1e-12) : nlohmann::json();
+      if (kname == "scattered" || kname == "two-types") {
+        floors["lookahead_median_makespan_8pct_below_field"] =
+            std::isfinite(of_medians) ? nlohmann::json(of_medians <= 0.92) : nlohmann::json();
+      }
+      floors["own_ratio_median_within_1.03"] =
+          own.empty() ? nlohmann::json() : nlohmann::json(Median(own) <= 1.03);
+    }
     aggregates[kname] = per;
   }
   summary.aggregates = aggregates;
   summary.status = PlanBenchStatus::kSuccess;
   summary.wall_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  summary.scaling = nlohmann::json::array();
+  if (neural) {
+    // Planning time against layout size, on the true scene: the planner's own time for the
+    // accepted plan (verification apart), look-ahead and reward field.
+    VerifiedPlanningOptions ahead = options.neural, field = field_options;
+    for (int fuses : options.scaling_fuses) {
+      std::vector<double> ahead_s, field_s, ahead_ms, field_ms;
+      int layouts = 0, passed = 0, inserted = 0, field_inserted = 0;
+      std::string note;
+      for (int k = 0; k < options.scaling_seeds; ++k) {
+        datasets::SceneOptions so;
+        so.kind = datasets::LayoutKind::kRandom;
+        so.seed = options.first_seed + static_cast<unsigned>(k);
+        so.counts = {{"fuse-14x51", fuses}, {"stand-3x14", (fuses + 2) / 3}};
+        so.min_gap = 0.02;  // 48 fuses and 16 stands fill the tray
+        io::Scene scene;
+        const datasets::SceneSummary made = datasets::GenerateScene(cell, so, &scene);
+        if (!made.success) {
+          note = made.message;
+          continue;
+        }
+        ++layouts;
+        const VerifiedPlan a = PlanAndVerify(*space, scene, ahead);
+        const VerifiedPlan f = PlanAndVerify(*space, scene, field);
+        ahead_s.push_back(a.plan.planning_time);
+        field_s.push_back(f.plan.planning_time);
+        passed += a.verified;
+        inserted += a.verified ? a.plan.insertions : 0;
+        field_inserted += f.verified ? f.plan.insertions : 0;
+        if (a.verified) ahead_ms.push_back(a.verification.report.makespan);
+        if (f.verified) field_ms.push_back(f.verification.report.makespan);
+      }
+      auto max = [](const std::vector<double>& v) {
+        return v.empty() ? std::nan("") : *std::max_element(v.begin(), v.end());
+      };
+      summary.scaling.push_back({{"fuses", fuses},
+                                 {"layouts", layouts},
+                                 {"passed", passed},
+                                 {"inserted", inserted},
+                                 {"field_inserted", field_inserted},
+                                 {"planning_time_median_s", Median(ahead_s)},
+                                 {"planning_time_max_s", max(ahead_s)},
+                                 {"field_planning_time_median_s", Median(field_s)},
+                                 {"makespan_median_s", Median(ahead_ms)},
+                                 {"field_makespan_median_s", Median(field_ms)},
+                                 {"note", note}});
+      progress.Update(done, "scaling " + std::to_string(fuses) + " fuses");
+    }
+  }
 
   nlohmann::json runs = nlohmann::json::array();
   for (const PlanBenchRun& r : summary.runs) runs.push_back(r.ToJson());
@@ -710,6 +842,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
                             {"phantom_detections", phantoms},
                             {"wall_time_s", summary.wall_time},
                             {"aggregates", aggregates},
+                            {"scaling", summary.scaling},
                             {"runs", runs}};
   io::WriteFileAtomic(writer.PathFor("results.json"), results.dump(2) + "\n");
   std::ostringstream md;
@@ -731,6 +864,23 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         "hand-over spot).\n"
      << (learnt_seen.empty() ? std::string() : "\n**Not unseen layouts:** " + learnt_seen + ".\n")
      << summary.FullReport();
+  if (!summary.scaling.empty()) {
+    md << "\n### Planning time against layout size\n\nRandom layouts on the true scene, one "
+          "thread; the planner's time for the accepted plan (verification apart).\n\n"
+       << "| fuses | layouts | passed | inserted (look-ahead / field) | planning time look-ahead "
+          "(s, median / max) | planning time field (s, median) | makespan look-ahead / field (s, "
+          "median) |\n|---|---|---|---|---|---|---|\n";
+    for (const nlohmann::json& row : summary.scaling) {
+      md << "| " << row["fuses"].get<int>() << " | " << row["layouts"].get<int>() << " | "
+         << row["passed"].get<int>() << " | " << row["inserted"].get<int>() << " / "
+         << row["field_inserted"].get<int>() << " | "
+         << Fixed(row["planning_time_median_s"].get<double>(), 3) << " / "
+         << Fixed(row["planning_time_max_s"].get<double>(), 3) << " | "
+         << Fixed(row["field_planning_time_median_s"].get<double>(), 3) << " | "
+         << Fixed(row["makespan_median_s"].get<double>(), 1) << " / "
+         << Fixed(row["field_makespan_median_s"].get<double>(), 1) << " |\n";
+    }
+  }
   io::WriteFileAtomic(writer.PathFor("results.md"), md.str());
   if (options.figures) {
     std::filesystem::create_directories(writer.PathFor("figures"));

@@ -47,6 +47,15 @@ struct PlanBenchOptions {
   // Detected scenes: the neural planner also plans on the true layout, the reference its
   // insertions on the detected scene are counted against.
   bool plan_true_too = true;
+  // Also the neural planner with the paper's assignment by reward field alone ("field"), against
+  // the look-ahead ("neural") on the same scenes; and the look-ahead's model optimum (the cell's
+  // own optimum, plan/own_optimum.h) on every layout.
+  bool field_too = true;
+  bool own_optimum = true;
+  // Planning time against layout size: random layouts of this many fuses (and a third as many
+  // three-hole stands) on the true scene, `scaling_seeds` each; empty: none.
+  std::vector<int> scaling_fuses;
+  int scaling_seeds = 5;
   VerifiedPlanningOptions neural;
   EngineeredVerifiedOptions engineered;
   ExactSchedulerOptions exact = [] {
@@ -62,7 +71,7 @@ struct PlanBenchOptions {
 struct PlanBenchRun {
   std::string kind;
   unsigned seed = 0;
-  std::string strategy;   // "neural", "learnt", "engineered", "exact"
+  std::string strategy;   // "neural", "field", "learnt", "engineered", "exact"
   bool ran = false;       // false: not applicable (see note)
   bool verified = false;  // the cell simulator accepted the program
   // Detected scenes: a program was emitted (verified on the detected scene) and failed on the
@@ -94,6 +103,12 @@ struct PlanBenchRun {
   double min_clearance = 0.0;      // m between arms (simulator; 0 when not measured)
   std::vector<double> busy_share;  // per arm, busy / makespan
   bool proven = false;             // exact: optimality proven
+  // Neural: the look-ahead's model optimum of the accepted plan (0: none) and the simulated
+  // makespan over it, when the plan inserted as many parts.
+  double own_optimum = 0.0;
+  bool own_proven = false;
+  double own_ratio = 0.0;
+  bool lookahead_kept = false;  // the look-ahead's plan was better than the field's
   // Arm-arm violations with either arm 2x slower than planned (hw::SimulateSlowedArms on the
   // true layout), summed; -1 when the program was not accepted.
   int slowed_arm_arm = -1;
@@ -107,6 +122,7 @@ struct PlanBenchSummary {
   std::string message;
   std::vector<PlanBenchRun> runs;
   nlohmann::json aggregates;  // per kind and strategy
+  nlohmann::json scaling;     // planning time against layout size
   double wall_time = 0.0;
   std::string BriefReport() const;
   std::string FullReport() const;  // the markdown tables of results.md

@@ -137,13 +137,13 @@ TEST(Scene, OverlappingObjectsAreRefused) {
 
 TEST(Footprints, RectangleAndDiscGeometry) {
   const Catalogue c = DefaultCatalogue();
-  SceneObject stand{"s", "stand-3x14", {0, 0, 0}, 0.0, {}, std::nullopt};
-  SceneObject fuse{"f", "fuse-14x51", {0.075 + 0.007 + 0.001, 0, 0}, 0.0, {}, std::nullopt};
+  SceneObject stand{"s", "stand-3x14", {0, 0, 0}, 0.0, {}, std::nullopt, std::nullopt};
+  SceneObject fuse{"f", "fuse-14x51", {0.075 + 0.007 + 0.001, 0, 0}, 0.0, {}, std::nullopt, std::nullopt};
   EXPECT_FALSE(FootprintsOverlap(stand, c.Get(stand.kind), fuse, c.Get(fuse.kind)));
   EXPECT_TRUE(FootprintsOverlap(stand, c.Get(stand.kind), fuse, c.Get(fuse.kind), 0.003));
   stand.yaw = M_PI / 2;  // now the stand's length runs along y
   EXPECT_FALSE(FootprintsOverlap(stand, c.Get(stand.kind), fuse, c.Get(fuse.kind), 0.003));
-  SceneObject stand2{"s2", "stand-3x14", {0.0, 0.06, 0}, 0.0, {}, std::nullopt};
+  SceneObject stand2{"s2", "stand-3x14", {0.0, 0.06, 0}, 0.0, {}, std::nullopt, std::nullopt};
   stand.yaw = 0.0;
   EXPECT_FALSE(FootprintsOverlap(stand, c.Get(stand.kind), stand2, c.Get(stand2.kind)));
   stand2.yaw = 0.6;  // rotated, its corner reaches into the first

@@ -129,15 +129,15 @@ TEST(EmptyAreaTest, OccupiedNeuronsLieUnderTheFootprints) {
 
 TEST(EmptyAreaTest, FootprintsOfASceneUseTheCatalogue) {
   io::Scene scene;
-  scene.objects.push_back({"f1", "fuse-14x51", Eigen::Vector3d(0.1, 0.2, 0.0), 0.0, {}, {}});
-  scene.objects.push_back({"s1", "stand-3x14", Eigen::Vector3d(0.3, 0.0, 0.0), 0.4, {}, {}});
+  scene.objects.push_back({"f1", "fuse-14x51", Eigen::Vector3d(0.1, 0.2, 0.0), 0.0, {}, {}, {}});
+  scene.objects.push_back({"s1", "stand-3x14", Eigen::Vector3d(0.3, 0.0, 0.0), 0.4, {}, {}, {}});
   const io::Catalogue catalogue = io::DefaultCatalogue();
   const std::vector<ObjectFootprint> f = FootprintsOf(scene, catalogue);
   ASSERT_EQ(f.size(), 2u);
   EXPECT_NEAR(f[0].radius, 0.007, 1e-9);
   EXPECT_NEAR(f[0].centre.z(), 0.0255, 1e-9);
   EXPECT_NEAR(f[1].radius, catalogue.Get("stand-3x14").FootprintRadius(), 1e-12);
-  scene.objects.push_back({"x", "no-such-kind", Eigen::Vector3d::Zero(), 0.0, {}, {}});
+  scene.objects.push_back({"x", "no-such-kind", Eigen::Vector3d::Zero(), 0.0, {}, {}, {}});
   EXPECT_THROW(FootprintsOf(scene, catalogue), Error);
 }
 
