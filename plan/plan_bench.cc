@@ -257,7 +257,8 @@ std::string PlanBenchSummary::FullReport() const {
         const nlohmann::json& l = per["learnt"];
         s << "\nLearnt reward field vs default: median makespan "
           << Fixed(l["makespan_median_s"].get<double>()) << " s vs "
-          << Fixed(per["neural"]["makespan_median_s"].get<double>()) << " s (ratio of medians "
+          << Fixed(per[per.contains("field") ? "field" : "neural"]["makespan_median_s"].get<double>())
+          << " s (ratio of medians "
           << Fixed(l["makespan_median_over_default_median"].get<double>(), 3)
           << ", median of per-layout ratios "
           << Fixed(l["makespan_over_default_median"].get<double>(), 3) << "); fewer stands on "
@@ -470,6 +471,10 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
             // Verification on a detected scene allows for each object's pose bound; the final
             // judgement on the true layout does not.
             VerifiedPlanningOptions on_seen = strategy == "field" ? field_options : neural_options;
+            // A learnt field is judged where it decides: in the paper's assignment.
+            VerifiedPlanningOptions field_on_seen = field_options;
+            SetDetectionMargins(cell.catalogue(), seen, options.detection_margin,
+                                &field_on_seen.sim);
             EngineeredVerifiedOptions engineered_on_seen = engineered_options;
             SetDetectionMargins(cell.catalogue(), seen, options.detection_margin, &on_seen.sim);
             SetDetectionMargins(cell.catalogue(), seen, options.detection_margin,
@@ -477,7 +482,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
             const VerifiedPlan v = strategy == "neural" || strategy == "field"
                                        ? PlanAndVerify(*space, seen, on_seen)
                                    : strategy == "learnt"
-                                       ? PlanAndVerify(*learnt_space, seen, on_seen)
+                                       ? PlanAndVerify(*learnt_space, seen, field_on_seen)
                                        : PlanAndVerifyEngineered(cell, seen, engineered_on_seen);
             FromPlan(v, &r);
             const AssignmentReport& assigned = v.plan.assignment;
@@ -703,13 +708,15 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       per["neural"]["seeds_completing_fewer_than_exact"] = seeds_below("exact");
     }
     // What the learnt field must achieve against the default one on the same scenes.
-    if (per.contains("neural") && per.contains("learnt")) {
-      const int fewer = seeds_fewer("learnt", "neural");
+    if (per.contains("learnt") && (per.contains("field") || per.contains("neural"))) {
+      // The learnt field against the default one, both in the paper's assignment by field.
+      const std::string base = per.contains("field") ? "field" : "neural";
+      const int fewer = seeds_fewer("learnt", base);
       std::vector<double> paired;
       for (const PlanBenchRun& l : summary.runs) {
         if (l.kind != kname || l.strategy != "learnt" || !l.verified) continue;
         for (const PlanBenchRun& n : summary.runs) {
-          if (n.kind == kname && n.seed == l.seed && n.strategy == "neural" && n.verified &&
+          if (n.kind == kname && n.seed == l.seed && n.strategy == base && n.verified &&
               n.makespan > 0.0)
             paired.push_back(l.makespan / n.makespan);
         }
@@ -718,7 +725,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
       l["seeds_completing_fewer_than_default"] = fewer;
       l["makespan_over_default_median"] = Median(paired);
       l["makespan_median_over_default_median"] =
-          l["makespan_median_s"].get<double>() / per["neural"]["makespan_median_s"].get<double>();
+          l["makespan_median_s"].get<double>() / per[base]["makespan_median_s"].get<double>();
       nlohmann::json& floors = per["floors"];
       if (!floors.is_object()) floors = nlohmann::json::object();
       floors["learnt_completes_as_many_as_default"] = fewer == 0;

@@ -30,7 +30,13 @@ struct RewardLearningOptions {
   learn::RewardLearningOptions learning;
   // The default field the learning curve compares with.
   learn::RewardOptions default_field;
-  VerifiedPlanningOptions planning;
+  // The field is what the paper's assignment ranks parts by: the look-ahead, which plans on
+  // cycle times instead, would hide what the field does.
+  VerifiedPlanningOptions planning = [] {
+    VerifiedPlanningOptions o;
+    o.planner.assignment = AssemblyPlannerOptions::Assignment::kRewardField;
+    return o;
+  }();
   // What an episode costs (s): its makespan, plus these prices. An assembly lost must never pay
   // for time saved, so it costs more than any makespan; a plan that fails verification costs
   // the most.

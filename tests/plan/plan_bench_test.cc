@@ -26,15 +26,18 @@ TEST(PlanBench, WritesResultsForEveryPlannerThatRan) {
   o.exact.cell.kinematics = EngineeredKinematics::kExact;
   const PlanBenchSummary s = RunPlanBench(o);
   ASSERT_EQ(s.status, PlanBenchStatus::kSuccess) << s.message;
-  ASSERT_EQ(s.runs.size(), 3u);  // neural (not run: no models), engineered, exact
+  // neural and field (not run: no models), engineered, exact
+  ASSERT_EQ(s.runs.size(), 4u);
   EXPECT_FALSE(s.runs[0].ran);
-  EXPECT_TRUE(s.runs[1].ran);
-  EXPECT_TRUE(s.runs[1].verified) << s.runs[1].verdict;
-  EXPECT_TRUE(s.runs[2].ran) << s.runs[2].note;
+  EXPECT_EQ(s.runs[1].strategy, "field");
+  EXPECT_FALSE(s.runs[1].ran);
+  EXPECT_TRUE(s.runs[2].ran);
   EXPECT_TRUE(s.runs[2].verified) << s.runs[2].verdict;
+  EXPECT_TRUE(s.runs[3].ran) << s.runs[3].note;
+  EXPECT_TRUE(s.runs[3].verified) << s.runs[3].verdict;
   // The exact reference is never slower than the baseline that is one point of its space.
-  if (s.runs[2].proven && s.runs[1].completed == s.runs[2].completed) {
-    EXPECT_GE(s.runs[1].ratio, 1.0 - 1e-6);
+  if (s.runs[3].proven && s.runs[2].completed == s.runs[3].completed) {
+    EXPECT_GE(s.runs[2].ratio, 1.0 - 1e-6);
   }
   const std::filesystem::path out = o.out_dir;
   io::ReadAndVerifyArtifact(out, "bench-plan");
@@ -44,8 +47,8 @@ TEST(PlanBench, WritesResultsForEveryPlannerThatRan) {
   // Planned on what the camera saw, judged on the true layout.
   EXPECT_EQ(j["scenes"], "detected");
   EXPECT_EQ(j["perception_failures"], 0);
-  EXPECT_NE(s.runs[1].note.find("detected"), std::string::npos) << s.runs[1].note;
-  EXPECT_EQ(j["runs"].size(), 3u);
+  EXPECT_NE(s.runs[2].note.find("detected"), std::string::npos) << s.runs[2].note;
+  EXPECT_EQ(j["runs"].size(), 4u);
   EXPECT_TRUE(j["aggregates"]["structured"].contains("engineered"));
   // The detected-scene columns: frames fused, perception time, unsafe programs, refusals.
   EXPECT_EQ(j["frames"], 5);
@@ -55,7 +58,7 @@ TEST(PlanBench, WritesResultsForEveryPlannerThatRan) {
   EXPECT_TRUE(e.contains("unsafe"));
   EXPECT_TRUE(e.contains("refused_parts"));
   EXPECT_TRUE(e.contains("refused_holes"));
-  EXPECT_EQ(j["runs"][1]["frames"], 5);
+  EXPECT_EQ(j["runs"][2]["frames"], 5);
   EXPECT_TRUE(std::filesystem::exists(out / "results.md"));
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "makespan_structured.png"));
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "ratio.png"));
@@ -85,8 +88,28 @@ TEST(PlanBench, ComparesTheLearntRewardFieldWithTheDefault) {
   o.detected_scenes = false;
   o.figures = false;
   o.out_dir = dir / "bench";
+  o.scaling_fuses = {6};
+  o.scaling_seeds = 1;
   const PlanBenchSummary s = RunPlanBench(o);
   ASSERT_EQ(s.status, PlanBenchStatus::kSuccess) << s.message;
+  // The look-ahead beside the reward field's rule: never fewer stands, its model's optimum.
+  for (const PlanBenchRun& n : s.runs) {
+    if (n.strategy != "neural") continue;
+    EXPECT_TRUE(n.verified) << n.verdict;
+    EXPECT_GT(n.own_optimum, 0.0);
+    for (const PlanBenchRun& f : s.runs) {
+      if (f.strategy == "field" && f.seed == n.seed && f.verified) {
+        EXPECT_GE(n.completed, f.completed) << "seed " << n.seed;
+        EXPECT_GE(n.inserted, f.inserted) << "seed " << n.seed;
+      }
+    }
+  }
+  EXPECT_TRUE(s.aggregates["scattered"]["neural"].contains("own_ratio_median"));
+  EXPECT_TRUE(s.aggregates["scattered"]["floors"].contains("lookahead_completes_as_many_as_field"));
+  ASSERT_EQ(s.scaling.size(), 1u);
+  EXPECT_EQ(s.scaling[0]["fuses"], 6);
+  EXPECT_EQ(s.scaling[0]["layouts"], 1);
+  EXPECT_GT(s.scaling[0]["planning_time_median_s"].get<double>(), 0.0);
   int learnt = 0;
   for (const PlanBenchRun& r : s.runs) {
     if (r.strategy != "learnt") continue;
@@ -125,6 +148,10 @@ TEST(PlanBench, OptionsAreValidated) {
   o.frames = 0;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("frames"), std::string::npos);
+  o.frames = 5;
+  o.scaling_fuses = {6, 0};
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("scaling_fuses"), std::string::npos);
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ std::vector<ArmModels> FarSideFirst(const std::vector<ArmModels>& models) {
 
 double Makespan(const std::vector<ArmModels>& models, const io::Scene& scene) {
   const PlanningSpace space(Reference().cell, models);
-  const VerifiedPlan v = PlanAndVerify(space, scene);
+  const VerifiedPlan v = PlanAndVerify(space, scene, RewardLearningOptions{}.planning);
   EXPECT_TRUE(v.verified) << v.BriefReport();
   return v.verified ? v.verification.report.makespan : 0.0;
 }

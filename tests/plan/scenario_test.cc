@@ -167,7 +167,9 @@ TEST(Scenario, RedundantNeverOpensAStandTheRestCannotComplete) {
   int layouts = 0, spoilt = 0, spoilt_without = 0;
   for (std::uint64_t seed = 3; seed <= 12; ++seed) {
     const io::Scene scene = Layout(f.cell, datasets::LayoutKind::kRedundant, seed);
+    // The rules of the paper's assignment by reward field (the look-ahead does not use them).
     VerifiedPlanningOptions o;
+    o.planner.assignment = AssemblyPlannerOptions::Assignment::kRewardField;
     const VerifiedPlan v = PlanAndVerify(f.space, scene, o);
     ASSERT_TRUE(v.verified) << v.BriefReport();
     // Holes by reward keep each arm at its own stands, which hides what the rule prevents;
@@ -206,6 +208,7 @@ TEST(Scenario, HolesByRewardKeepTheArmsOnTheirSidesAndShortenTheMakespan) {
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const io::Scene scene = Layout(f.cell, datasets::LayoutKind::kRedundant, seed);
     VerifiedPlanningOptions o;
+    o.planner.assignment = AssemblyPlannerOptions::Assignment::kRewardField;
     const VerifiedPlan v = PlanAndVerify(f.space, scene, o);
     ASSERT_TRUE(v.verified) << v.BriefReport();
     o.planner.holes_by_reward = false;
