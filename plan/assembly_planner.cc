@@ -34,6 +34,8 @@ bool AssemblyPlannerOptions::IsValid(std::string* error) const {
   if (max_sub_tasks < 1) return fail("max_sub_tasks: must be >= 1");
   if (!lookahead.IsValid(&nested)) return fail("lookahead." + nested);
   if (lookahead_max_parts < 0) return fail("lookahead_max_parts: must be >= 0");
+  if (lookahead_rounds < 1 || lookahead_rounds > 10)
+    return fail("lookahead_rounds: must be in [1, 10]");
   if (!optimum.IsValid(&nested)) return fail("optimum." + nested);
   return true;
 }
@@ -115,6 +117,7 @@ std::string PlanResult::FullReport() const {
     s << "\n";
   }
   for (const UnplacedPart& u : unplaced) s << "  left: " << u.part << ": " << u.reason << "\n";
+  s << "  " << assignment.BriefReport() << "\n";
   s << "  PMP internal simulations: " << reaches << "\n";
   return s.str();
 }

@@ -90,6 +90,8 @@ struct AssemblyPlannerOptions {
   Assignment assignment = Assignment::kLookAhead;
   LookAheadOptions lookahead;
   int lookahead_max_parts = 64;  // larger layouts: the reward field's rule alone
+  // Schedules planned: each round's model knows the phases of the cycles planned before.
+  int lookahead_rounds = 3;
   // The own optimum on the same model (the benchmark's reference): costly, not needed to plan.
   bool own_optimum = false;
   OwnOptimumOptions optimum;
@@ -151,9 +153,11 @@ struct UnplacedPart {
 struct AssignmentReport {
   bool looked_ahead = false;        // the look-ahead ran
   bool kept_lookahead = false;      // its plan was the better one
+  // PlanAndVerify: the reward field's program, verified too, was the better one.
+  bool field_verified_better = false;
   int field_completed = 0;          // stands the reward field's plan completes
   double field_makespan = 0.0;      // s, the reward field's plan
-  double lookahead_makespan = 0.0;  // s, the plan following the look-ahead's schedule
+  double lookahead_makespan = 0.0;  // s, the best plan following a look-ahead schedule
   double model_start = 0.0;         // s, the best start of the search on the model
   double model_makespan = 0.0;      // s, the look-ahead's schedule on the model
   int model_parts = 0;              // parts and free holes in the model
@@ -184,6 +188,8 @@ struct PlanResult {
   double makespan = 0.0;       // s
   int reaches = 0;             // PMP internal simulations
   double planning_time = 0.0;  // s
+  // s, the planner's own timing, before the interlocks the verification adds (PlanAndVerify).
+  double makespan_before_interlocks = 0.0;
   int completed = 0;           // stands every hole of which holds a part at the end
   AssignmentReport assignment;
 

@@ -1,23 +1,27 @@
 #include "plan/cycle_schedule.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace bodyspace::plan {
 
 void CycleModel::Allocate() {
   const std::size_t np = parts.size(), nh = holes.size(), na = static_cast<std::size_t>(num_arms);
-  pick.assign(na * np, kNever);
-  place.assign(na * nh, kNever);
-  transit.assign(na * np * nh, kNever);
-  pick_footprint.assign(na * np, {});
-  place_footprint.assign(na * nh, {});
-  transit_footprint.assign(na * np * nh, {});
+  pick.assign(na * np, {});
+  place.assign(na * nh, {});
+  transit.assign(na * np * nh, {});
+}
+
+const CycleModel::Phase& CycleModel::PhaseOf(int arm, int part, int hole, int k) const {
+  if (k < 2) return pick[PickIndex(arm, part)][k];
+  if (k == 2) return transit[TransitIndex(arm, part, hole)];
+  return place[PlaceIndex(arm, hole)][k - 3];
 }
 
 double CycleModel::Duration(int arm, int part, int hole) const {
   if (parts[part].kind != holes[hole].kind) return kNever;
-  const double d = pick[PickIndex(arm, part)] + transit[TransitIndex(arm, part, hole)] +
-                   place[PlaceIndex(arm, hole)];
+  double d = 0.0;
+  for (int k = 0; k < kPhases; ++k) d += PhaseOf(arm, part, hole, k).duration;
   return d;
 }
 
@@ -33,22 +37,32 @@ bool Near(const CycleModel::Footprint& x, const CycleModel::Footprint& y, double
 }
 }  // namespace
 
-bool CycleModel::Conflict(int a, int p, int h, int x_half, int b, int q, int k, int y_half) const {
+bool CycleModel::Conflict(int a, int p, int h, int x, double x_start, int b, int q, int k, int y,
+                          double y_start) const {
   if (a == b) return false;
   if (serialise_all) return true;
-  auto footprints = [&](int arm, int part, int hole, int half) {
-    std::vector<const Footprint*> f;
-    if (half == 0) {
-      f.push_back(&pick_footprint[PickIndex(arm, part)]);
-    } else {
-      f.push_back(&transit_footprint[TransitIndex(arm, part, hole)]);
-      f.push_back(&place_footprint[PlaceIndex(arm, hole)]);
-    }
-    return f;
+  const Phase& px = PhaseOf(a, p, h, x);
+  const Phase& py = PhaseOf(b, q, k, y);
+  const double from = std::max(x_start, y_start);
+  const double to = std::min(x_start + px.duration, y_start + py.duration);
+  // The samples of a motion within [from, to] (every point when it has none).
+  auto within = [&](const Phase& phase, double start) {
+    if (phase.motion.empty()) return phase.footprint;
+    const int n = static_cast<int>(phase.motion.size() / 2);
+    const int i0 = std::clamp(static_cast<int>(std::floor((from - start) / time_step)), 0, n - 1);
+    const int i1 = std::clamp(static_cast<int>(std::ceil((to - start) / time_step)), 0, n - 1);
+    return Footprint(phase.motion.begin() + 2 * i0, phase.motion.begin() + 2 * i1 + 2);
   };
-  for (const Footprint* x : footprints(a, p, h, x_half)) {
-    for (const Footprint* y : footprints(b, q, k, y_half)) {
-      if (Near(*x, *y, threshold)) return true;
+  if (px.motion.empty() || py.motion.empty()) return Near(within(px, x_start), within(py, y_start), threshold);
+  const double t2 = threshold * threshold;
+  const int nx = static_cast<int>(px.motion.size() / 2), ny = static_cast<int>(py.motion.size() / 2);
+  for (double t = from; t <= to + 1e-9; t += time_step) {
+    const int i = std::clamp(static_cast<int>(std::lround((t - x_start) / time_step)), 0, nx - 1);
+    const int j = std::clamp(static_cast<int>(std::lround((t - y_start) / time_step)), 0, ny - 1);
+    for (int u = 0; u < 2; ++u) {
+      for (int v = 0; v < 2; ++v) {
+        if ((px.motion[2 * i + u] - py.motion[2 * j + v]).squaredNorm() < t2) return true;
+      }
     }
   }
   return false;
@@ -68,9 +82,14 @@ Dispatch::Dispatch(const CycleModel& model)
 
 TimedCycle Dispatch::Time(int a, const PlannedCycle& c) const {
   const CycleModel& model = *model_;
-  const double pick = model.PickDuration(a, c.part);
-  const double duration = model.Duration(a, c.part, c.hole);
-  const double y_off[2] = {0.0, pick}, y_len[2] = {pick, duration - pick};
+  constexpr int kPhases = CycleModel::kPhases;
+  std::array<double, kPhases> from{}, length{};  // offsets from the cycle's start
+  double offset = 0.0;
+  for (int k = 0; k < kPhases; ++k) {
+    from[k] = offset;
+    length[k] = model.PhaseOf(a, c.part, c.hole, k).duration;
+    offset += length[k];
+  }
   double t = free_[a];
   for (bool moved = true; moved;) {
     moved = false;
@@ -78,13 +97,16 @@ TimedCycle Dispatch::Time(int a, const PlannedCycle& c) const {
       if (b == a || !has_last_[b]) continue;
       const TimedCycle& x = last_[b];
       if (x.end <= t + 1e-9) continue;
-      const double x_from[2] = {x.start, x.pick_end}, x_to[2] = {x.pick_end, x.end};
-      for (int i = 0; i < 2; ++i) {
-        for (int j = 0; j < 2; ++j) {
-          const double y_from = t + y_off[j], y_to = y_from + y_len[j];
-          if (x_to[i] <= y_from + 1e-9 || y_to <= x_from[i] + 1e-9) continue;
-          if (!model.Conflict(b, x.cycle.part, x.cycle.hole, i, a, c.part, c.hole, j)) continue;
-          t = x_to[i] - y_off[j];
+      for (int i = 0; i < kPhases; ++i) {
+        const double x_from = i == 0 ? x.start : x.ends[i - 1], x_to = x.ends[i];
+        if (x_to <= t + 1e-9) continue;
+        for (int j = 0; j < kPhases; ++j) {
+          const double y_from = t + from[j], y_to = y_from + length[j];
+          if (x_to <= y_from + 1e-9 || y_to <= x_from + 1e-9) continue;
+          if (!model.Conflict(b, x.cycle.part, x.cycle.hole, i, x_from, a, c.part, c.hole, j,
+                              y_from))
+            continue;
+          t = x_to - from[j];
           moved = true;
         }
       }
@@ -94,8 +116,8 @@ TimedCycle Dispatch::Time(int a, const PlannedCycle& c) const {
   timed.arm = a;
   timed.cycle = c;
   timed.start = t;
-  timed.pick_end = t + pick;
-  timed.end = t + duration;
+  for (int k = 0; k < kPhases; ++k) timed.ends[k] = t + from[k] + length[k];
+  timed.end = timed.ends[kPhases - 1];
   timed.waited = t - free_[a];
   return timed;
 }

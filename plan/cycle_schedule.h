@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <limits>
 #include <string>
 #include <vector>
@@ -13,17 +14,18 @@ namespace bodyspace::plan {
 // learnt body model, timed as the program builder times them), so a schedule of the model is a
 // schedule of the planner's own cycles.
 //
-// A cycle has two halves: the pick (home, down to the part, grasp, up) and the place (across to
-// the hole, down, release, up, home). Each half has a footprint: the distal points (flange and
-// wrist, as the motion checker compares them) that the body model anticipates at its
-// configurations: above and at the part for the pick; half-way across, above and in the hole for
-// the place. Two halves of different arms conflict when their footprints come closer than the
-// motion checker's threshold; a half that would overlap a conflicting one waits for its end, as
-// the planner's wait on the other arm's step does. The footprints stand for the motion between
-// them, so the model is coarser than the planner's time-aligned check: it may see a conflict the
-// planner does not and, between two transits far from both ends, miss one the planner sees.
+// A cycle runs in five phases, as the planner's steps do: to above the part; down, grasp, up;
+// across to above the hole; down, release, up; home. Each phase has a footprint: the distal
+// points (flange and wrist, as the motion checker compares them) that the body model
+// anticipates at the phase's configurations (above and at the part; half-way across; above and
+// in the hole). Two phases of different arms conflict when their footprints come closer than the
+// motion checker's threshold; a phase that would overlap a conflicting one in time waits for its
+// end, as the planner waits on the end of the other arm's step. The footprints stand for the
+// motion between them, so the model is coarser than the planner's time-aligned check: it may see
+// a conflict the planner does not and, between two transits far from both ends, miss one.
 struct CycleModel {
   static constexpr double kNever = std::numeric_limits<double>::infinity();
+  static constexpr int kPhases = 5;
 
   struct PartSlot {
     std::string id;
@@ -39,37 +41,45 @@ struct CycleModel {
     int filled = 0;  // already holding a part before the plan
   };
   using Footprint = std::vector<Eigen::Vector3d>;
+  struct Phase {
+    double duration = kNever;  // s; kNever where it cannot be run
+    Footprint footprint;
+    // The distal points along the phase as planned, every time_step s (flange, wrist, flange,
+    // ...); empty when the phase has only been estimated. Two planned phases are compared
+    // point by point in time, as the planner compares motions.
+    std::vector<Eigen::Vector3d> motion;
+  };
 
   int num_arms = 0;
   std::vector<PartSlot> parts;
   std::vector<HoleSlot> holes;  // the free ones only
   std::vector<StandSlot> stands;
-  // s; kNever where the arm does not take the part (or cannot reach the hole). Indexed by
-  // PickIndex / PlaceIndex / TransitIndex.
-  std::vector<double> pick;     // home -> part -> lifted
-  std::vector<double> place;    // above the hole -> released -> home
-  std::vector<double> transit;  // lifted over the part -> above the hole
-  std::vector<Footprint> pick_footprint;
-  std::vector<Footprint> place_footprint;     // the hole's part (above it, in it)
-  std::vector<Footprint> transit_footprint;   // half-way across
-  double threshold = 0.30;                    // m, the motion checker's
-  bool serialise_all = false;                 // every pair of cycles of different arms conflicts
+  // Indexed by PickIndex / TransitIndex / PlaceIndex.
+  std::vector<std::array<Phase, 2>> pick;   // to above the part; down, grasp, up
+  std::vector<Phase> transit;               // across to above the hole
+  std::vector<std::array<Phase, 2>> place;  // down, release, up; home
+  double threshold = 0.30;                  // m, the motion checker's
+  double time_step = 0.05;                  // s between the samples of a phase's motion
+  bool serialise_all = false;               // every pair of phases of different arms conflicts
 
-  // Sizes the tables for the slots already filled in, every time kNever.
+  // Sizes the tables for the slots already filled in, every phase kNever.
   void Allocate();
   int PickIndex(int arm, int part) const { return arm * static_cast<int>(parts.size()) + part; }
   int PlaceIndex(int arm, int hole) const { return arm * static_cast<int>(holes.size()) + hole; }
   int TransitIndex(int arm, int part, int hole) const {
     return PickIndex(arm, part) * static_cast<int>(holes.size()) + hole;
   }
-  // s, the whole cycle; kNever when it cannot be run (kinds differ, or a half is not reached).
+  // Phase k (0..kPhases-1) of arm `arm`'s cycle (part, hole).
+  const Phase& PhaseOf(int arm, int part, int hole, int k) const;
+  // s, the whole cycle; kNever when it cannot be run (kinds differ, or a phase is not reached).
   double Duration(int arm, int part, int hole) const;
-  double PickDuration(int arm, int part) const { return pick[PickIndex(arm, part)]; }
   bool Feasible(int arm, int part, int hole) const { return Duration(arm, part, hole) < kNever; }
-
-  // Whether the half `x_half` (0 pick, 1 place) of arm a's cycle (p, h) and the half `y_half`
-  // of arm b's cycle (q, k) must not overlap in time.
-  bool Conflict(int a, int p, int h, int x_half, int b, int q, int k, int y_half) const;
+  // Whether phase x of arm a's cycle (p, h), started at x_start, and phase y of arm b's cycle
+  // (q, k), started at y_start, come too close while they overlap in time: by their motions
+  // where both were planned, else by the motion of one against the other's footprint, else by
+  // the footprints.
+  bool Conflict(int a, int p, int h, int x, double x_start, int b, int q, int k, int y,
+                double y_start) const;
 };
 
 struct PlannedCycle {
@@ -88,10 +98,10 @@ struct CycleSchedule {
 struct TimedCycle {
   int arm = -1;
   PlannedCycle cycle;
-  double start = 0.0;     // s, after any wait
-  double pick_end = 0.0;  // s
-  double end = 0.0;       // s, back home
-  double waited = 0.0;    // s
+  double start = 0.0;                             // s, after any wait
+  std::array<double, CycleModel::kPhases> ends{};  // s, of each phase
+  double end = 0.0;                               // s, back home
+  double waited = 0.0;                            // s
 };
 
 struct ScheduleOutcome {
@@ -110,8 +120,8 @@ struct ScheduleOutcome {
 class Dispatch {
  public:
   explicit Dispatch(const CycleModel& model);
-  // When arm `arm` would run `cycle` next: from when it is free, after every half of the other
-  // arms' last cycles that conflicts with the half of this one it would overlap.
+  // When arm `arm` would run `cycle` next: from when it is free, after every phase of the other
+  // arms' last cycles that conflicts with a phase of this one it would overlap.
   TimedCycle Time(int arm, const PlannedCycle& cycle) const;
   void Commit(const TimedCycle& timed);
   double free(int arm) const { return free_[arm]; }

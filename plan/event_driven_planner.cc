@@ -9,6 +9,7 @@
 
 #include "hw/world.h"
 #include "io/error.h"
+#include "io/statistics.h"
 #include "learn/space_objects.h"
 #include "plan/cycle_schedule.h"
 #include "plan/jaw_clearance.h"
@@ -74,6 +75,7 @@ struct Action {
 // A sub-task as planned, before it is placed in time.
 struct Cycle {
   std::vector<Action> actions;
+  std::vector<double> ends;  // s from the cycle's start, per action
   double duration = 0.0;
   PredictedMotion predicted;
   std::vector<Eigen::Vector3d> anticipated_tcp;
@@ -147,19 +149,32 @@ struct ReachEntry {
   ReachResult above, at;
 };
 
+// The phases of the cycles the sessions of one problem planned (s), by "<arm>:<part>",
+// "<arm>:<hole>" and "<arm>:<part>><hole>": what the look-ahead's model takes instead of its
+// estimates, since they are the cycles the arms will run.
+struct MeasuredPhase {
+  double duration = 0.0;
+  std::vector<Eigen::Vector3d> motion;  // as CycleModel::Phase::motion
+};
+struct MeasuredPhases {
+  std::map<std::string, MeasuredPhase> to_part, at_part, transit, in_hole, home;
+};
+
 class Session {
  public:
   // `reach_cache`: reaches from home by target, shared by the sessions of one problem (the
   // reward field's plan and the look-ahead's ask for the same ones).
   Session(const PlanningSpace& space, const AssemblyPlannerOptions& options,
-          const AssemblyProblem& problem, std::map<std::string, ReachEntry>* reach_cache)
+          const AssemblyProblem& problem, std::map<std::string, ReachEntry>* reach_cache,
+          MeasuredPhases* measured)
       : space_(space),
         options_(options),
         problem_(problem),
         checker_(options.motion),
         activity_(options.activity),
         builder_(space.cell(), problem.scene, options.timing),
-        reach_cache_(*reach_cache) {
+        reach_cache_(*reach_cache),
+        measured_(*measured) {
     const int n = space.num_arms();
     for (int a = 0; a < n; ++a) {
       const hw::Arm& arm = space.arm(a);
@@ -266,6 +281,7 @@ class Session {
     const int n = space_.num_arms();
     m.num_arms = n;
     m.threshold = checker_.options().threshold;
+    m.time_step = checker_.options().time_step;
     m.serialise_all = options_.serialise_all;
     std::map<std::string, int> kinds;
     auto kind_of = [&](const std::string& k) {
@@ -292,10 +308,15 @@ class Session {
     const io::Catalogue& catalogue = space_.cell().catalogue();
     for (int a = 0; a < n; ++a) {
       const hw::Joints& home = space_.arm(a).home();
-      auto time = [&](const hw::Joints& from, const hw::Joints& to) {
+      auto time = [&](std::vector<hw::Joints> path) {
         const hw::TrajectoryTimingResult t =
-            hw::TimeJointPath({from, to}, space_.arm(a).model, options_.timing);
+            hw::TimeJointPath(path, space_.arm(a).model, options_.timing);
         return t.ok() ? t.path.duration() : CycleModel::kNever;
+      };
+      // A vertical move as the program will have it: the descent's samples, simplified as the
+      // cycle's are; the way back up takes as long.
+      auto vertical = [&](const ReachEntry& e, double tolerance) {
+        return time(SimplifyJointPath(e.at.joint_path, tolerance));
       };
       auto footprint = [&](std::initializer_list<hw::Joints> qs) {
         CycleModel::Footprint f;
@@ -315,29 +336,77 @@ class Session {
         const ReachEntry& e = ReachPoint(a, point, InsertionPrecision(h, point));
         if (!e.ok) continue;
         at_hole[k] = &e;
-        const int i = m.PlaceIndex(a, static_cast<int>(k));
-        m.place[i] = 2.0 * time(e.above.q, e.at.q) + options_.gripper_time + time(e.above.q, home);
-        m.place_footprint[i] = footprint({e.above.q, e.at.q});
+        auto& place = m.place[m.PlaceIndex(a, static_cast<int>(k))];
+        place[0] = {2.0 * vertical(e, kHolePathTolerance) + options_.gripper_time,
+                    footprint({e.above.q, e.at.q}), {}};
+        place[1] = {time({e.above.q, home}), footprint({e.above.q}), {}};
       }
       for (std::size_t k = 0; k < m.parts.size(); ++k) {
         const Part& p = parts_[(*part_of)[k]];
         if (problem_.Excluded(Name(a), p.id) || !InSpace(a, GraspPoint(p))) continue;
         const ReachEntry& g = ReachPoint(a, GraspPoint(p), GraspPrecision(p));
         if (!g.ok) continue;
-        const int i = m.PickIndex(a, static_cast<int>(k));
-        m.pick[i] = time(home, g.above.q) + 2.0 * time(g.above.q, g.at.q) + options_.gripper_time;
-        m.pick_footprint[i] = footprint({g.above.q, g.at.q});
+        auto& pick = m.pick[m.PickIndex(a, static_cast<int>(k))];
+        pick[0] = {time({home, g.above.q}), footprint({g.above.q}), {}};
+        pick[1] = {2.0 * vertical(g, kPathTolerance) + options_.gripper_time,
+                   footprint({g.above.q, g.at.q}), {}};
         for (std::size_t j = 0; j < m.holes.size(); ++j) {
           if (at_hole[j] == nullptr || m.holes[j].kind != m.parts[k].kind) continue;
           if (problem_.ExcludedPlacement(Name(a), p.id, m.holes[j].name)) continue;
           const hw::Joints& to = at_hole[j]->above.q;
-          const int t = m.TransitIndex(a, static_cast<int>(k), static_cast<int>(j));
-          m.transit[t] = time(g.above.q, to);
-          m.transit_footprint[t] = footprint({hw::Joints(0.5 * (g.above.q + to))});
+          m.transit[m.TransitIndex(a, static_cast<int>(k), static_cast<int>(j))] = {
+              time({g.above.q, to}), footprint({hw::Joints(0.5 * (g.above.q + to))}), {}};
+        }
+      }
+      Calibrate(a, &m);
+    }
+    return m;
+  }
+
+  // The phases of cycles planned before (by any session of the problem) replace the model's
+  // estimates; the other estimates are scaled by the median ratio of planned to estimated over
+  // the arm's phases of the same kind. The estimates time straight joint lines and the reaches'
+  // raw descents; the planned cycles add via points, straightened descents and turned jaws.
+  void Calibrate(int a, CycleModel* m) const {
+    const std::string arm = Name(a) + ":";
+    std::vector<std::pair<CycleModel::Phase*, std::string>> kinds[CycleModel::kPhases];
+    for (std::size_t k = 0; k < m->parts.size(); ++k) {
+      auto& pick = m->pick[m->PickIndex(a, static_cast<int>(k))];
+      kinds[0].emplace_back(&pick[0], arm + m->parts[k].id);
+      kinds[1].emplace_back(&pick[1], arm + m->parts[k].id);
+      for (std::size_t j = 0; j < m->holes.size(); ++j) {
+        kinds[2].emplace_back(&m->transit[m->TransitIndex(a, static_cast<int>(k), static_cast<int>(j))],
+                              arm + m->parts[k].id + ">" + m->holes[j].name);
+      }
+    }
+    for (std::size_t j = 0; j < m->holes.size(); ++j) {
+      auto& place = m->place[m->PlaceIndex(a, static_cast<int>(j))];
+      kinds[3].emplace_back(&place[0], arm + m->holes[j].name);
+      kinds[4].emplace_back(&place[1], arm + m->holes[j].name);
+    }
+    const std::map<std::string, MeasuredPhase>* tables[CycleModel::kPhases] = {
+        &measured_.to_part, &measured_.at_part, &measured_.transit, &measured_.in_hole,
+        &measured_.home};
+    for (int kind = 0; kind < CycleModel::kPhases; ++kind) {
+      std::vector<double> ratios;
+      for (const auto& [phase, key] : kinds[kind]) {
+        const auto it = tables[kind]->find(key);
+        if (it != tables[kind]->end() && phase->duration < CycleModel::kNever &&
+            phase->duration > 1e-6)
+          ratios.push_back(it->second.duration / phase->duration);
+      }
+      const double ratio = ratios.empty() ? 1.0 : io::Median(ratios);
+      for (auto& [phase, key] : kinds[kind]) {
+        if (!(phase->duration < CycleModel::kNever)) continue;
+        const auto it = tables[kind]->find(key);
+        if (it == tables[kind]->end()) {
+          phase->duration *= ratio;
+        } else {
+          phase->duration = it->second.duration;
+          phase->motion = it->second.motion;
         }
       }
     }
-    return m;
   }
 
   // The arms follow `schedule` (of a model built by BuildCycleModel with these maps) before
@@ -866,6 +935,7 @@ class Session {
         now += options_.gripper_time;
         t.push_back(now);
         q.push_back(here);
+        c->ends.push_back(now);
         continue;
       }
       std::vector<hw::Joints> waypoints = {here};
@@ -884,6 +954,7 @@ class Session {
         now += timed.path.duration();
         here = timed.path.q.back();
       }
+      c->ends.push_back(now);
     }
     c->duration = now;
     c->predicted = checker_.Predict(bodies_[a], t, q);
@@ -1019,26 +1090,34 @@ class Session {
         p.last_failure = why;
         continue;
       }
-      const double score = Score(a, p);
-      decision->ranking.push_back({p.id, score});
-      return Choice{i, h, -1, score, std::move(*c)};
+      // The field's ranking for the record (the paper's Fig. 6): the schedule decided.
+      for (const auto& [score, k] : Ranked(a, false))
+        decision->ranking.push_back({parts_[k].id, score});
+      return Choice{i, h, -1, Score(a, p), std::move(*c)};
     }
     return std::nullopt;
   }
 
-  std::optional<Choice> Decide(int a, Decision* decision) {
-    if (auto planned = NextPlanned(a, decision)) return planned;
+  // The parts on the tray in the arm's space, best first (`skip_reserved`: but those the
+  // look-ahead's schedule holds for an arm).
+  std::vector<std::pair<double, int>> Ranked(int a, bool skip_reserved) const {
     std::vector<std::pair<double, int>> ranked;
     for (int i = 0; i < static_cast<int>(parts_.size()); ++i) {
       const Part& p = parts_[i];
       if (!p.on_tray || p.claimed || problem_.Excluded(Name(a), p.id)) continue;
-      if (!reserved_.empty() && reserved_[i]) continue;
+      if (skip_reserved && !reserved_.empty() && reserved_[i]) continue;
       if (!InSpace(a, GraspPoint(p))) continue;
       ranked.push_back({Score(a, p), i});
     }
     std::sort(ranked.begin(), ranked.end(), [](const auto& x, const auto& y) {
       return x.first != y.first ? x.first > y.first : x.second < y.second;
     });
+    return ranked;
+  }
+
+  std::optional<Choice> Decide(int a, Decision* decision) {
+    if (auto planned = NextPlanned(a, decision)) return planned;
+    const std::vector<std::pair<double, int>> ranked = Ranked(a, true);
     for (const auto& [score, i] : ranked) decision->ranking.push_back({parts_[i].id, score});
     for (const auto& [score, i] : ranked) {
       Part& p = parts_[i];
@@ -1160,6 +1239,7 @@ class Session {
     }
     return std::nullopt;
   }
+  static constexpr std::size_t kCycleActions = 9;  // PlanCycle's
   // Empty places tried per relocation (each costs a few internal simulations).
   static constexpr int kRelocationTries = 40;
   bool spoiling_allowed_ = false;
@@ -1273,6 +1353,29 @@ class Session {
     s.last_step = static_cast<int>(builder_.ArmSteps(Name(a)).steps.size()) - 1;
     placed_.push_back({a, s.t_start, s.t_end, s.first_step, s.last_step, mine});
 
+    if (choice->hole >= 0 && !part.relocated && cycle.ends.size() == kCycleActions) {
+      // Actions: to above the part, down, grasp, up, across, down, release, up, home.
+      const std::vector<double>& e = cycle.ends;
+      const std::string& hole = holes_[choice->hole].geometry.name;
+      const PredictedMotion& m = cycle.predicted;
+      auto phase = [&](double from, double to) {
+        MeasuredPhase p;
+        p.duration = to - from;
+        const int last = static_cast<int>(m.flange.size()) - 1;
+        const int i0 = std::clamp(static_cast<int>(std::lround(from / m.time_step)), 0, last);
+        const int i1 = std::clamp(static_cast<int>(std::lround(to / m.time_step)), 0, last);
+        for (int i = i0; i <= i1; ++i) {
+          p.motion.push_back(m.flange[i]);
+          p.motion.push_back(m.wrist[i]);
+        }
+        return p;
+      };
+      measured_.to_part[Name(a) + ":" + part.id] = phase(0.0, e[0]);
+      measured_.at_part[Name(a) + ":" + part.id] = phase(e[0], e[3]);
+      measured_.transit[Name(a) + ":" + part.id + ">" + hole] = phase(e[3], e[4]);
+      measured_.in_hole[Name(a) + ":" + hole] = phase(e[4], e[7]);
+      measured_.home[Name(a) + ":" + hole] = phase(e[7], e[8]);
+    }
     if (choice->hole >= 0) {
       holes_[choice->hole].taken = true;
       s.hole = holes_[choice->hole].geometry.name;
@@ -1343,6 +1446,7 @@ class Session {
   std::vector<Hole> holes_;
   std::vector<Stand> stands_;
   std::map<std::string, ReachEntry>& reach_cache_;
+  MeasuredPhases& measured_;
   // The look-ahead's schedule: per arm the (part, hole) cycles still to run, in order, and the
   // parts one of them holds for an arm (the reward field's rule leaves them alone).
   std::vector<std::deque<std::pair<int, int>>> planned_;
@@ -1359,6 +1463,32 @@ EventDrivenPlanner::EventDrivenPlanner(const PlanningSpace& space,
                                        const AssemblyPlannerOptions& options)
     : space_(space), options_(options) {}
 
+namespace {
+
+// Most insertions, then most completed stands, then the shortest makespan.
+bool BetterPlan(const PlanResult& x, const PlanResult& y) {
+  if (x.insertions != y.insertions) return x.insertions > y.insertions;
+  if (x.completed != y.completed) return x.completed > y.completed;
+  return x.makespan < y.makespan - 1e-9;
+}
+
+// A plan's insertions as a schedule of the model (those the model can express).
+CycleSchedule ScheduleOf(const PlanResult& plan, const CycleModel& model) {
+  std::map<std::string, int> part_slot, hole_slot;
+  for (std::size_t k = 0; k < model.parts.size(); ++k) part_slot[model.parts[k].id] = k;
+  for (std::size_t k = 0; k < model.holes.size(); ++k) hole_slot[model.holes[k].name] = k;
+  CycleSchedule s;
+  s.arms.assign(model.num_arms, {});
+  for (const SubTask& t : plan.sub_tasks) {
+    if (!t.hole || !part_slot.count(t.part) || !hole_slot.count(*t.hole)) continue;
+    const PlannedCycle c{part_slot[t.part], hole_slot[*t.hole]};
+    if (model.Feasible(t.arm, c.part, c.hole)) s.arms[t.arm].push_back(c);
+  }
+  return s;
+}
+
+}  // namespace
+
 PlanResult EventDrivenPlanner::Solve(const AssemblyProblem& problem) {
   PlanResult result;
   std::string error;
@@ -1368,63 +1498,61 @@ PlanResult EventDrivenPlanner::Solve(const AssemblyProblem& problem) {
     return result;
   }
   std::map<std::string, ReachEntry> reaches;
-  Session field(space_, options_, problem, &reaches);
+  MeasuredPhases measured;
+  Session field(space_, options_, problem, &reaches, &measured);
   PlanResult by_field = field.Run();
   if (options_.assignment != AssemblyPlannerOptions::Assignment::kLookAhead) return by_field;
-  const auto start = Clock::now();
-  Session ahead(space_, options_, problem, &reaches);
-  std::vector<int> part_of, hole_of;
-  const CycleModel model = ahead.BuildCycleModel(&part_of, &hole_of);
-  if (static_cast<int>(model.parts.size()) > options_.lookahead_max_parts) return by_field;
-  // The reward field's plan as a schedule of the model: the search starts from it, so that
-  // it finds at least as good a schedule.
-  CycleSchedule from_field;
-  from_field.arms.assign(model.num_arms, {});
-  {
-    std::map<std::string, int> part_slot, hole_slot;
-    for (std::size_t k = 0; k < model.parts.size(); ++k) part_slot[model.parts[k].id] = k;
-    for (std::size_t k = 0; k < model.holes.size(); ++k) hole_slot[model.holes[k].name] = k;
-    for (const SubTask& t : by_field.sub_tasks) {
-      if (!t.hole || !part_slot.count(t.part) || !hole_slot.count(*t.hole)) continue;
-      const PlannedCycle c{part_slot[t.part], hole_slot[*t.hole]};
-      if (model.Feasible(t.arm, c.part, c.hole)) from_field.arms[t.arm].push_back(c);
-    }
-  }
-  const LookAheadResult searched = ImproveSchedule(model, {from_field}, options_.lookahead);
   AssignmentReport report;
   report.looked_ahead = true;
   report.field_completed = by_field.completed;
   report.field_makespan = by_field.makespan;
-  report.model_start = searched.start.makespan;
-  report.model_makespan = searched.outcome.makespan;
-  report.model_parts = static_cast<int>(model.parts.size());
-  report.model_holes = static_cast<int>(model.holes.size());
-  report.evaluations = searched.evaluations;
-  if (options_.own_optimum) {
-    const OwnOptimum best = SolveOwnOptimum(model, searched.schedule, options_.optimum);
-    report.optimum = best.status;
-    report.optimum_makespan = best.outcome.makespan;
-    report.optimum_bound = best.lower_bound;
-    report.optimum_insertions = best.outcome.insertions;
-    report.optimum_nodes = best.nodes;
-    report.optimum_time = best.search_time;
+  double planning = by_field.planning_time;
+  int reaches_made = by_field.reaches;
+  PlanResult best = std::move(by_field);
+  // Each round's cycles are planned, and so measured: the next round's model knows them.
+  std::vector<CycleSchedule> tried;
+  for (int round = 0; round < options_.lookahead_rounds; ++round) {
+    const auto round_start = Clock::now();
+    Session ahead(space_, options_, problem, &reaches, &measured);
+    std::vector<int> part_of, hole_of;
+    const CycleModel model = ahead.BuildCycleModel(&part_of, &hole_of);
+    if (static_cast<int>(model.parts.size()) > options_.lookahead_max_parts) break;
+    const LookAheadResult searched =
+        ImproveSchedule(model, {ScheduleOf(best, model)}, options_.lookahead);
+    if (round == 0) report.model_start = searched.start.makespan;
+    report.model_makespan = searched.outcome.makespan;
+    report.model_parts = static_cast<int>(model.parts.size());
+    report.model_holes = static_cast<int>(model.holes.size());
+    report.evaluations += searched.evaluations;
+    bool seen = false;  // then the model has nothing new to say
+    for (const CycleSchedule& t : tried) seen = seen || t.arms == searched.schedule.arms;
+    if (options_.own_optimum && (seen || round + 1 == options_.lookahead_rounds)) {
+      const OwnOptimum optimum = SolveOwnOptimum(model, searched.schedule, options_.optimum);
+      report.optimum = optimum.status;
+      report.optimum_makespan = optimum.outcome.makespan;
+      report.optimum_bound = optimum.lower_bound;
+      report.optimum_insertions = optimum.outcome.insertions;
+      report.optimum_nodes = optimum.nodes;
+      report.optimum_time = optimum.search_time;
+    }
+    report.model_time += std::chrono::duration<double>(Clock::now() - round_start).count();
+    if (seen) break;
+    tried.push_back(searched.schedule);
+    ahead.Follow(searched.schedule, part_of, hole_of);
+    PlanResult by_schedule = ahead.Run();
+    planning += by_schedule.planning_time;
+    reaches_made += by_schedule.reaches;
+    if (report.lookahead_makespan == 0.0 || by_schedule.makespan < report.lookahead_makespan)
+      report.lookahead_makespan = by_schedule.makespan;
+    if (BetterPlan(by_schedule, best)) {
+      best = std::move(by_schedule);
+      report.kept_lookahead = true;
+    }
   }
-  report.model_time = std::chrono::duration<double>(Clock::now() - start).count();
-  ahead.Follow(searched.schedule, part_of, hole_of);
-  PlanResult by_schedule = ahead.Run();
-  report.lookahead_makespan = by_schedule.makespan;
-  auto better = [](const PlanResult& x, const PlanResult& y) {
-    if (x.insertions != y.insertions) return x.insertions > y.insertions;
-    if (x.completed != y.completed) return x.completed > y.completed;
-    return x.makespan < y.makespan - 1e-9;
-  };
-  const double planning = by_field.planning_time + by_schedule.planning_time + report.model_time;
-  report.kept_lookahead = better(by_schedule, by_field);
-  PlanResult& kept = report.kept_lookahead ? by_schedule : by_field;
-  kept.planning_time = planning;
-  kept.reaches = by_field.reaches + by_schedule.reaches;
-  kept.assignment = report;
-  return std::move(kept);
+  best.planning_time = planning + report.model_time;
+  best.reaches = reaches_made;
+  best.assignment = report;
+  return best;
 }
 
 }  // namespace bodyspace::plan

@@ -177,6 +177,7 @@ nlohmann::json PlanBenchRun::ToJson() const {
           {"makespan_over_own_optimum",
            own_ratio > 0.0 ? nlohmann::json(own_ratio) : nlohmann::json()},
           {"lookahead_kept", lookahead_kept},
+          {"planned_makespan_s", planned_makespan},
           {"emitted", emitted},
           {"unsafe", unsafe},
           {"failed_grasps", failed_grasps},
@@ -487,6 +488,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
             FromPlan(v, &r);
             const AssignmentReport& assigned = v.plan.assignment;
             r.lookahead_kept = assigned.kept_lookahead;
+            r.planned_makespan = v.plan.makespan_before_interlocks;
             if (assigned.optimum == OwnOptimumStatus::kOptimal ||
                 assigned.optimum == OwnOptimumStatus::kTimeout) {
               r.own_optimum = assigned.optimum_makespan;
@@ -499,9 +501,11 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
             if (v.verified) {
               judge_program(v.plan.program, &r);
               r.unsafe = !r.verified;
+              // On the planner's own timing, as the optimum is: the interlocks the
+              // verification adds would delay the optimum's schedule too.
               if (r.verified && r.own_optimum > 0.0 &&
                   assigned.optimum_insertions == v.plan.insertions && v.plan.relocations == 0)
-                r.own_ratio = r.makespan / r.own_optimum;
+                r.own_ratio = v.plan.makespan_before_interlocks / r.own_optimum;
             }
             // The reference: the same planner on the true layout.
             if (perceiver && options.plan_true_too && strategy == "neural") {

@@ -109,6 +109,7 @@ struct PlanBenchRun {
   bool own_proven = false;
   double own_ratio = 0.0;
   bool lookahead_kept = false;  // the look-ahead's plan was better than the field's
+  double planned_makespan = 0.0;  // s, the planner's own, before the verification's interlocks
   // Arm-arm violations with either arm 2x slower than planned (hw::SimulateSlowedArms on the
   // true layout), summed; -1 when the program was not accepted.
   int slowed_arm_arm = -1;

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   bool no_figures = false, no_robot_programs = false, verbose = false, serial = false;
   std::string strategy = "neural";
   std::string reward = "default";
+  std::string assignment = "lookahead";
   std::string engineered_kinematics = "nominal";
   std::vector<std::string> calibrations;
   return io::StageMain(
@@ -30,6 +31,12 @@ int main(int argc, char** argv) {
                        "reward field: default (the paper's y-distance formula) or learnt "
                        "(MODELS_DIR/<arm>/reward from `bodyspace learn-reward`)")
             ->check(CLI::IsMember({"default", "learnt"}))
+            ->capture_default_str();
+        app.add_option("--assignment", assignment,
+                       "neural: which arm takes which part: lookahead (a schedule of the whole "
+                       "layout on the planner's own cycle times, kept when better) or field (the "
+                       "paper's choice by reward field as each arm becomes free)")
+            ->check(CLI::IsMember({"lookahead", "field"}))
             ->capture_default_str();
         app.add_option("--scene", o.scene_path, "scene file (bodyspace.scene/1), e.g. detected")
             ->required();
@@ -62,6 +69,9 @@ int main(int argc, char** argv) {
           o.figures = !no_figures;
           o.robot_programs = !no_robot_programs;
           o.planning.planner.serialise_all = serial;
+          o.planning.planner.assignment =
+              assignment == "field" ? plan::AssemblyPlannerOptions::Assignment::kRewardField
+                                    : plan::AssemblyPlannerOptions::Assignment::kLookAhead;
           o.strategy = plan::PlanStrategyFromString(strategy);
           o.reward = plan::RewardSourceFromString(reward);
           o.engineered.planner.cell.timing.speed_override =

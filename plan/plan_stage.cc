@@ -52,6 +52,17 @@ nlohmann::json PlanReportJson(const VerifiedPlan& v) {
   j["total_time_s"] = v.total_time;
   j["pmp_reaches"] = p.reaches;
   j["assemblies_completed"] = v.verification.report.assemblies_completed;
+  const AssignmentReport& a = p.assignment;
+  j["assignment"] = {{"looked_ahead", a.looked_ahead},
+                     {"kept_lookahead", a.kept_lookahead},
+                     {"field_makespan_s", a.field_makespan},
+                     {"lookahead_makespan_s", a.lookahead_makespan},
+                     {"model_start_s", a.model_start},
+                     {"model_makespan_s", a.model_makespan},
+                     {"model_parts", a.model_parts},
+                     {"model_holes", a.model_holes},
+                     {"schedules_evaluated", a.evaluations},
+                     {"model_time_s", a.model_time}};
   nlohmann::json tasks = nlohmann::json::array();
   for (const SubTask& t : p.sub_tasks) {
     nlohmann::json s = {{"arm", t.arm_name},
@@ -195,6 +206,10 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
   io::Manifest& m = writer.manifest();
   m.producer.options = {{"strategy", ToString(options.strategy)},
                         {"reward", ToString(options.reward)},
+                        {"assignment", options.planning.planner.assignment ==
+                                               AssemblyPlannerOptions::Assignment::kLookAhead
+                                           ? "lookahead"
+                                           : "field"},
                         {"threshold_m", options.planning.planner.motion.threshold},
                         {"detected_scene", detected},
                         {"detection_margin_m", detected ? options.detection_margin : 0.0},

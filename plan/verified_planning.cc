@@ -45,6 +45,7 @@ namespace {
 std::string InterlockProgram(const hw::Cell& cell, const io::Scene& scene,
                              const hw::SimOptions& sim, PlanResult* plan,
                              hw::InterlockSummary* summary) {
+  plan->makespan_before_interlocks = plan->makespan;
   hw::InterlockOptions o;
   o.margin = sim.arm_arm_margin;
   o.max_joint_step = sim.max_joint_step;
@@ -170,6 +171,22 @@ hw::SimOptions BeliefSimOptions(const hw::SimOptions& sim, double belief_error) 
   return o;
 }
 
+namespace {
+
+// Most parts inserted and stands completed as the simulator counts them, then the shortest
+// program; a verified plan before one that is not.
+bool BetterVerified(const VerifiedPlan& x, const VerifiedPlan& y) {
+  if (x.verified != y.verified) return x.verified;
+  const io::SimReport& a = x.verification.report;
+  const io::SimReport& b = y.verification.report;
+  if (a.parts_inserted != b.parts_inserted) return a.parts_inserted > b.parts_inserted;
+  if (a.assemblies_completed != b.assemblies_completed)
+    return a.assemblies_completed > b.assemblies_completed;
+  return x.plan.makespan < y.plan.makespan - 1e-9;
+}
+
+}  // namespace
+
 VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
                            const VerifiedPlanningOptions& options) {
   std::string error;
@@ -184,14 +201,37 @@ VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
   // Verified on what the planner believes, never on the arms as built: the believed cell, its
   // tolerances narrowed and its margins widened by how far the belief may be off.
   const hw::SimOptions sim = BeliefSimOptions(options.sim, space.belief_error());
-  return VerifyByReplanning(
-      space.believed_cell(), scene, sim, options.max_attempts,
-      [&](const AssemblyProblem& problem, bool conservative) {
-        AssemblyPlannerOptions o = planner_options;
-        o.serialise_all = conservative;
-        return AssemblyPlanner::Create(space, o)->Solve(problem);
-      },
-      planner_options.serialise_all, "plan", /*exclude_placements_first=*/true);
+  auto verify = [&](const AssemblyPlannerOptions& planner) {
+    return VerifyByReplanning(
+        space.believed_cell(), scene, sim, options.max_attempts,
+        [&](const AssemblyProblem& problem, bool conservative) {
+          AssemblyPlannerOptions o = planner;
+          o.serialise_all = conservative;
+          return AssemblyPlanner::Create(space, o)->Solve(problem);
+        },
+        planner.serialise_all, "plan", /*exclude_placements_first=*/true);
+  };
+  VerifiedPlan best = verify(planner_options);
+  if (planner_options.assignment != AssemblyPlannerOptions::Assignment::kLookAhead ||
+      !best.plan.assignment.kept_lookahead)
+    return best;
+  // The look-ahead's schedule runs its arms closer in time: its interlocks may cost more, or
+  // the simulator may have asked for a more conservative plan, than the reward field's. The
+  // field's plan is verified too and the better of the two programs kept.
+  AssemblyPlannerOptions by_field = planner_options;
+  by_field.assignment = AssemblyPlannerOptions::Assignment::kRewardField;
+  VerifiedPlan field = verify(by_field);
+  const double total = best.total_time + field.total_time;
+  if (BetterVerified(field, best)) {
+    field.plan.assignment = best.plan.assignment;
+    field.plan.assignment.kept_lookahead = false;
+    field.plan.assignment.field_verified_better = true;
+    // The look-ahead's planning made the field's plan as well.
+    field.plan.planning_time = best.plan.planning_time;
+    best = std::move(field);
+  }
+  best.total_time = total;
+  return best;
 }
 
 }  // namespace bodyspace::plan

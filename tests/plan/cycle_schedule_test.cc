@@ -14,7 +14,8 @@ namespace bodyspace::plan {
 namespace {
 
 // `parts` parts and `stand_sizes` stands of one kind; every cycle of arm a takes
-// `cycle[a]` s (half of it the pick), no footprints near each other.
+// `cycle[a]` s (a quarter each phase but the transit, which takes none), no footprints of
+// different arms near each other.
 CycleModel Uniform(int arms, int parts, const std::vector<int>& stand_sizes,
                    const std::vector<double>& cycle) {
   CycleModel m;
@@ -29,19 +30,14 @@ CycleModel Uniform(int arms, int parts, const std::vector<int>& stand_sizes,
   }
   m.Allocate();
   for (int a = 0; a < arms; ++a) {
-    const Eigen::Vector3d far(10.0 * a, 0, 0);
+    const CycleModel::Phase quarter{0.25 * cycle[a], {Eigen::Vector3d(10.0 * a, 0, 0)}, {}};
     for (int p = 0; p < parts; ++p) {
-      m.pick[m.PickIndex(a, p)] = 0.5 * cycle[a];
-      m.pick_footprint[m.PickIndex(a, p)] = {far};
+      m.pick[m.PickIndex(a, p)] = {quarter, quarter};
       for (std::size_t h = 0; h < m.holes.size(); ++h) {
-        m.transit[m.TransitIndex(a, p, h)] = 0.0;
-        m.transit_footprint[m.TransitIndex(a, p, h)] = {far};
+        m.transit[m.TransitIndex(a, p, h)] = {0.0, quarter.footprint, {}};
       }
     }
-    for (std::size_t h = 0; h < m.holes.size(); ++h) {
-      m.place[m.PlaceIndex(a, h)] = 0.5 * cycle[a];
-      m.place_footprint[m.PlaceIndex(a, h)] = {far};
-    }
+    for (std::size_t h = 0; h < m.holes.size(); ++h) m.place[m.PlaceIndex(a, h)] = {quarter, quarter};
   }
   return m;
 }
@@ -72,25 +68,25 @@ TEST(CycleSchedule, RefusesAPartOrHoleUsedTwiceAndAWrongKind) {
   EXPECT_NE(o.why.find("cannot take f1"), std::string::npos) << o.why;
 }
 
-TEST(CycleSchedule, AConflictingHalfWaitsForTheOthersEnd) {
+TEST(CycleSchedule, AConflictingPhaseWaitsForTheOthersEnd) {
   CycleModel m = Uniform(2, 2, {2}, {4.0, 4.0});
-  // Arm 1's place comes near arm 0's: arm 1 places only after arm 0 has.
-  m.place_footprint[m.PlaceIndex(0, 0)] = {Eigen::Vector3d(5, 0, 0)};
-  m.place_footprint[m.PlaceIndex(1, 1)] = {Eigen::Vector3d(5.1, 0, 0)};
+  // Arm 1 comes near arm 0 only down in its hole: it goes down there only after arm 0 is up.
+  m.place[m.PlaceIndex(0, 0)][0].footprint = {Eigen::Vector3d(5, 0, 0)};
+  m.place[m.PlaceIndex(1, 1)][0].footprint = {Eigen::Vector3d(5.1, 0, 0)};
   CycleSchedule s;
   s.arms = {{{0, 0}}, {{1, 1}}};
   const ScheduleOutcome o = Evaluate(m, s);
   ASSERT_TRUE(o.valid) << o.why;
-  // Arm 0 goes first (both free at 0, the lower index); arm 1's place [t+2, t+4] overlaps arm
-  // 0's [2, 4] unless t >= 2: its pick runs while arm 0 places.
-  EXPECT_DOUBLE_EQ(o.timed[1].start, 2.0);
-  EXPECT_DOUBLE_EQ(o.timed[1].waited, 2.0);
-  EXPECT_DOUBLE_EQ(o.makespan, 6.0);
-  // Serialised, every half waits for every overlapping one.
+  // Arm 0 goes first (both free at 0, the lower index) and is in its hole over [2, 3]; arm 1
+  // would be in its own over [t + 2, t + 3], so it starts at 1.
+  EXPECT_DOUBLE_EQ(o.timed[1].start, 1.0);
+  EXPECT_DOUBLE_EQ(o.timed[1].waited, 1.0);
+  EXPECT_DOUBLE_EQ(o.makespan, 5.0);
+  // Serialised, every phase waits for every overlapping one.
   m.serialise_all = true;
-  m.place_footprint[m.PlaceIndex(0, 0)] = {Eigen::Vector3d(0, 0, 0)};
   EXPECT_DOUBLE_EQ(Evaluate(m, s).makespan, 8.0);
   m.serialise_all = false;
+  m.place[m.PlaceIndex(0, 0)][0].footprint = {Eigen::Vector3d(0, 0, 0)};
   EXPECT_DOUBLE_EQ(Evaluate(m, s).makespan, 4.0);
 }
 
@@ -183,20 +179,18 @@ TEST(OwnOptimum, MatchesBruteForceOnRandomModels) {
     CycleModel m = Uniform(2, parts, trial % 3 == 0 ? std::vector<int>{2, 2} : std::vector<int>{3, 1},
                            {1.0, 1.0});
     if (trial % 4 == 1) m.parts[0].kind = 1, m.holes[0].kind = 1;
+    auto phase = [&](double y) {
+      return CycleModel::Phase{time(rng), {Eigen::Vector3d(place(rng), y, 0)}, {}};
+    };
     for (int a = 0; a < 2; ++a) {
       for (int p = 0; p < parts; ++p) {
-        m.pick[m.PickIndex(a, p)] = time(rng);
-        m.pick_footprint[m.PickIndex(a, p)] = {Eigen::Vector3d(place(rng), 0, 0)};
+        m.pick[m.PickIndex(a, p)] = {phase(0.0), phase(0.0)};
         // Not every arm takes every part.
-        if ((p + a + trial) % 5 == 0) m.pick[m.PickIndex(a, p)] = CycleModel::kNever;
-        for (std::size_t h = 0; h < m.holes.size(); ++h) {
-          m.transit[m.TransitIndex(a, p, h)] = time(rng);
-          m.transit_footprint[m.TransitIndex(a, p, h)] = {Eigen::Vector3d(place(rng), 1, 0)};
-        }
+        if ((p + a + trial) % 5 == 0) m.pick[m.PickIndex(a, p)][1].duration = CycleModel::kNever;
+        for (std::size_t h = 0; h < m.holes.size(); ++h) m.transit[m.TransitIndex(a, p, h)] = phase(1.0);
       }
       for (std::size_t h = 0; h < m.holes.size(); ++h) {
-        m.place[m.PlaceIndex(a, h)] = time(rng);
-        m.place_footprint[m.PlaceIndex(a, h)] = {Eigen::Vector3d(place(rng), 0.5, 0)};
+        m.place[m.PlaceIndex(a, h)] = {phase(0.5), phase(0.5)};
       }
     }
     m.threshold = 0.25;
