@@ -37,6 +37,7 @@ bool AssemblyPlannerOptions::IsValid(std::string* error) const {
   if (lookahead_rounds < 1 || lookahead_rounds > 10)
     return fail("lookahead_rounds: must be in [1, 10]");
   if (!optimum.IsValid(&nested)) return fail("optimum." + nested);
+  if (!lookahead_exact.IsValid(&nested)) return fail("lookahead_exact." + nested);
   return true;
 }
 

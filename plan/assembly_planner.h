@@ -89,6 +89,15 @@ struct AssemblyPlannerOptions {
   enum class Assignment { kRewardField, kLookAhead };
   Assignment assignment = Assignment::kLookAhead;
   LookAheadOptions lookahead;
+  // Small layouts: the local search's schedule is the incumbent of a branch and bound on the
+  // same model (plan/own_optimum.h), bounded by nodes so that a layout always gets the same
+  // plan; its best schedule is the one followed.
+  OwnOptimumOptions lookahead_exact = [] {
+    OwnOptimumOptions o;
+    o.max_nodes = 30'000;
+    o.time_limit = 10.0;
+    return o;
+  }();
   int lookahead_max_parts = 64;  // larger layouts: the reward field's rule alone
   // Schedules planned: each round's model knows the phases of the cycles planned before.
   int lookahead_rounds = 3;
@@ -163,6 +172,8 @@ struct AssignmentReport {
   int model_parts = 0;              // parts and free holes in the model
   int model_holes = 0;
   int evaluations = 0;
+  long exact_nodes = 0;       // of the branch and bound on small layouts, over the rounds
+  bool exact_proven = false;  // its last round finished: the schedule followed is the model's best
   double model_time = 0.0;  // s, building the model and searching it
   // AssemblyPlannerOptions::own_optimum: the model's optimum.
   OwnOptimumStatus optimum = OwnOptimumStatus::kNotRun;

@@ -1517,13 +1517,21 @@ PlanResult EventDrivenPlanner::Solve(const AssemblyProblem& problem) {
     std::vector<int> part_of, hole_of;
     const CycleModel model = ahead.BuildCycleModel(&part_of, &hole_of);
     if (static_cast<int>(model.parts.size()) > options_.lookahead_max_parts) break;
-    const LookAheadResult searched =
-        ImproveSchedule(model, {ScheduleOf(best, model)}, options_.lookahead);
+    LookAheadResult searched = ImproveSchedule(model, {ScheduleOf(best, model)}, options_.lookahead);
     if (round == 0) report.model_start = searched.start.makespan;
+    report.evaluations += searched.evaluations;
+    if (static_cast<int>(model.parts.size()) <= options_.lookahead_exact.max_parts) {
+      const OwnOptimum exact = SolveOwnOptimum(model, searched.schedule, options_.lookahead_exact);
+      if (Better(exact.outcome, searched.outcome)) {
+        searched.schedule = exact.schedule;
+        searched.outcome = exact.outcome;
+      }
+      report.exact_nodes += exact.nodes;
+      report.exact_proven = exact.proven();
+    }
     report.model_makespan = searched.outcome.makespan;
     report.model_parts = static_cast<int>(model.parts.size());
     report.model_holes = static_cast<int>(model.holes.size());
-    report.evaluations += searched.evaluations;
     bool seen = false;  // then the model has nothing new to say
     for (const CycleSchedule& t : tried) seen = seen || t.arms == searched.schedule.arms;
     if (options_.own_optimum && (seen || round + 1 == options_.lookahead_rounds)) {

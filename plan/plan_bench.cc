@@ -178,6 +178,7 @@ nlohmann::json PlanBenchRun::ToJson() const {
            own_ratio > 0.0 ? nlohmann::json(own_ratio) : nlohmann::json()},
           {"lookahead_kept", lookahead_kept},
           {"planned_makespan_s", planned_makespan},
+          {"planner_time_s", planner_time},
           {"emitted", emitted},
           {"unsafe", unsafe},
           {"failed_grasps", failed_grasps},
@@ -489,12 +490,14 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
             const AssignmentReport& assigned = v.plan.assignment;
             r.lookahead_kept = assigned.kept_lookahead;
             r.planned_makespan = v.plan.makespan_before_interlocks;
+            r.planner_time = v.plan.planning_time;
             if (assigned.optimum == OwnOptimumStatus::kOptimal ||
                 assigned.optimum == OwnOptimumStatus::kTimeout) {
               r.own_optimum = assigned.optimum_makespan;
               r.own_proven = assigned.optimum == OwnOptimumStatus::kOptimal;
               // The search's time is the reference's, not the planner's.
               r.planning_time -= assigned.optimum_time;
+              r.planner_time -= assigned.optimum_time;
             }
             // Verified on what the planner believes (the detected scene, the arms' belief);
             // judged on the true layout by the arms as built.
@@ -569,7 +572,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
     nlohmann::json per = nlohmann::json::object();
     std::map<std::string, std::map<unsigned, int>> completed_by;
     for (const char* name : kStrategies) {
-      std::vector<double> ms, ratio, waits, plan_s, clearance;
+      std::vector<double> ms, ratio, waits, plan_s, planner_s, clearance;
       std::vector<std::vector<double>> busy;
       int runs = 0, verified = 0, completed = 0, inserted = 0, relocations = 0, slowed = 0;
       int unsafe = 0, failed_grasps = 0, failed_releases = 0, refused_parts = 0, refused_holes = 0,
@@ -596,6 +599,7 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
         }
         completed_by[name][r.seed] = r.verified ? r.completed : 0;
         plan_s.push_back(r.planning_time);
+        if (r.planner_time > 0.0) planner_s.push_back(r.planner_time);
         if (!r.verified) continue;
         ++verified;
         completed += r.completed;
@@ -627,6 +631,9 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
           {"min_clearance_m",
            clearance.empty() ? 0.0 : *std::min_element(clearance.begin(), clearance.end())},
           {"planning_time_median_s", Median(plan_s)},
+          {"planner_time_median_s", Median(planner_s)},
+          {"planner_time_max_s",
+           planner_s.empty() ? 0.0 : *std::max_element(planner_s.begin(), planner_s.end())},
           {"unsafe", unsafe},
           {"slowed_2x_arm_arm_violations", slowed},
           {"failed_grasps", failed_grasps},

@@ -13,9 +13,9 @@ namespace bodyspace::plan {
 // over whole schedules can. Seeded and bounded by a count of schedules played out, not by a
 // clock, so that the same layout always gives the same plan.
 struct LookAheadOptions {
-  int max_evaluations = 6000;  // schedules played out on the model
+  int max_evaluations = 3000;  // schedules played out on the model, per round
   // Schedules tried without a better one before the search restarts from the best with a kick.
-  int restart_after = 400;
+  int restart_after = 300;
   unsigned seed = 1;
 
   bool IsValid(std::string* error) const;
