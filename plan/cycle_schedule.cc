@@ -12,6 +12,28 @@ void CycleModel::Allocate() {
   transit.assign(na * np * nh, {});
 }
 
+void CycleModel::Bound() {
+  auto bound = [](Phase* phase) {
+    const std::vector<Eigen::Vector3d>& points =
+        phase->motion.empty() ? phase->footprint : phase->motion;
+    if (points.empty()) return;
+    Eigen::Vector3d lo = points.front(), hi = points.front();
+    for (const Eigen::Vector3d& p : points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    phase->centre = 0.5 * (lo + hi);
+    phase->radius = 0.0;
+    for (const Eigen::Vector3d& p : points) {
+      phase->radius = std::max(phase->radius, (p - phase->centre).norm());
+    }
+  };
+  for (auto& phases : pick) {
+    for (Phase& p : phases) bound(&p);
+  }
+  for (Phase& p : transit) bound(&p);
+  for (auto& phases : place) {
+    for (Phase& p : phases) bound(&p);
+  }
+}
+
 const CycleModel::Phase& CycleModel::PhaseOf(int arm, int part, int hole, int k) const {
   if (k < 2) return pick[PickIndex(arm, part)][k];
   if (k == 2) return transit[TransitIndex(arm, part, hole)];
@@ -43,6 +65,9 @@ bool CycleModel::Conflict(int a, int p, int h, int x, double x_start, int b, int
   if (serialise_all) return true;
   const Phase& px = PhaseOf(a, p, h, x);
   const Phase& py = PhaseOf(b, q, k, y);
+  if (px.radius >= 0.0 && py.radius >= 0.0 &&
+      (px.centre - py.centre).norm() - px.radius - py.radius >= threshold)
+    return false;
   const double from = std::max(x_start, y_start);
   const double to = std::min(x_start + px.duration, y_start + py.duration);
   // The samples of a motion within [from, to] (every point when it has none).

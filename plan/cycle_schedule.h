@@ -48,6 +48,10 @@ struct CycleModel {
     // ...); empty when the phase has only been estimated. Two planned phases are compared
     // point by point in time, as the planner compares motions.
     std::vector<Eigen::Vector3d> motion;
+    // A sphere around every point of the phase (Bound; radius < 0: not computed), so that two
+    // phases far apart are told apart without comparing their points.
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    double radius = -1.0;
   };
 
   int num_arms = 0;
@@ -64,6 +68,8 @@ struct CycleModel {
 
   // Sizes the tables for the slots already filled in, every phase kNever.
   void Allocate();
+  // Computes every phase's bounding sphere, once its footprint and motion are final.
+  void Bound();
   int PickIndex(int arm, int part) const { return arm * static_cast<int>(parts.size()) + part; }
   int PlaceIndex(int arm, int hole) const { return arm * static_cast<int>(holes.size()) + hole; }
   int TransitIndex(int arm, int part, int hole) const {

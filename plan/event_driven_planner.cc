@@ -360,6 +360,7 @@ class Session {
       }
       Calibrate(a, &m);
     }
+    m.Bound();
     return m;
   }
 
