@@ -213,11 +213,11 @@ VerifiedPlan PlanAndVerify(const PlanningSpace& space, const io::Scene& scene,
   };
   VerifiedPlan best = verify(planner_options);
   if (planner_options.assignment != AssemblyPlannerOptions::Assignment::kLookAhead ||
-      !best.plan.assignment.kept_lookahead)
+      (!best.plan.assignment.kept_lookahead && best.attempts.size() <= 1))
     return best;
-  // The look-ahead's schedule runs its arms closer in time: its interlocks may cost more, or
-  // the simulator may have asked for a more conservative plan, than the reward field's. The
-  // field's plan is verified too and the better of the two programs kept.
+  // The look-ahead's schedule runs its arms closer in time: its interlocks may cost more than
+  // the reward field's, or the simulator may have rejected it and the re-plan serialised every
+  // sub-task. The field's plan is verified on its own too and the better program kept.
   AssemblyPlannerOptions by_field = planner_options;
   by_field.assignment = AssemblyPlannerOptions::Assignment::kRewardField;
   VerifiedPlan field = verify(by_field);
