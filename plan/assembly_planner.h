@@ -160,8 +160,8 @@ struct UnplacedPart {
 
 // How the parts were assigned (AssemblyPlannerOptions::assignment).
 struct AssignmentReport {
-  bool looked_ahead = false;        // the look-ahead ran
-  bool kept_lookahead = false;      // its plan was the better one
+  bool looked_ahead = false;    // the look-ahead ran
+  bool kept_lookahead = false;  // its plan was the better one
   // PlanAndVerify: the reward field's program, verified too, was the better one.
   bool field_verified_better = false;
   int field_completed = 0;          // stands the reward field's plan completes
@@ -174,7 +174,7 @@ struct AssignmentReport {
   int evaluations = 0;
   long exact_nodes = 0;       // of the branch and bound on small layouts, over the rounds
   bool exact_proven = false;  // its last round finished: the schedule followed is the model's best
-  double model_time = 0.0;  // s, building the model and searching it
+  double model_time = 0.0;    // s, building the model and searching it
   // AssemblyPlannerOptions::own_optimum: the model's optimum.
   OwnOptimumStatus optimum = OwnOptimumStatus::kNotRun;
   double optimum_makespan = 0.0;  // s
@@ -201,7 +201,7 @@ struct PlanResult {
   double planning_time = 0.0;  // s
   // s, the planner's own timing, before the interlocks the verification adds (PlanAndVerify).
   double makespan_before_interlocks = 0.0;
-  int completed = 0;           // stands every hole of which holds a part at the end
+  int completed = 0;  // stands every hole of which holds a part at the end
   AssignmentReport assignment;
 
   bool ok() const {

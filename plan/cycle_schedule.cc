@@ -78,9 +78,11 @@ bool CycleModel::Conflict(int a, int p, int h, int x, double x_start, int b, int
     const int i1 = std::clamp(static_cast<int>(std::ceil((to - start) / time_step)), 0, n - 1);
     return Footprint(phase.motion.begin() + 2 * i0, phase.motion.begin() + 2 * i1 + 2);
   };
-  if (px.motion.empty() || py.motion.empty()) return Near(within(px, x_start), within(py, y_start), threshold);
+  if (px.motion.empty() || py.motion.empty())
+    return Near(within(px, x_start), within(py, y_start), threshold);
   const double t2 = threshold * threshold;
-  const int nx = static_cast<int>(px.motion.size() / 2), ny = static_cast<int>(py.motion.size() / 2);
+  const int nx = static_cast<int>(px.motion.size() / 2),
+            ny = static_cast<int>(py.motion.size() / 2);
   for (double t = from; t <= to + 1e-9; t += time_step) {
     const int i = std::clamp(static_cast<int>(std::lround((t - x_start) / time_step)), 0, nx - 1);
     const int j = std::clamp(static_cast<int>(std::lround((t - y_start) / time_step)), 0, ny - 1);
@@ -176,8 +178,8 @@ ScheduleOutcome Evaluate(const CycleModel& model, const CycleSchedule& schedule)
         return out;
       }
       if (!model.Feasible(a, c.part, c.hole)) {
-        out.why = "arm " + std::to_string(a) + " cannot take " + model.parts[c.part].id +
-                  " into " + model.holes[c.hole].name;
+        out.why = "arm " + std::to_string(a) + " cannot take " + model.parts[c.part].id + " into " +
+                  model.holes[c.hole].name;
         return out;
       }
       part_used[c.part] = hole_used[c.hole] = 1;

@@ -104,10 +104,10 @@ struct CycleSchedule {
 struct TimedCycle {
   int arm = -1;
   PlannedCycle cycle;
-  double start = 0.0;                             // s, after any wait
+  double start = 0.0;                              // s, after any wait
   std::array<double, CycleModel::kPhases> ends{};  // s, of each phase
-  double end = 0.0;                               // s, back home
-  double waited = 0.0;                            // s
+  double end = 0.0;                                // s, back home
+  double waited = 0.0;                             // s
 };
 
 struct ScheduleOutcome {
@@ -116,7 +116,7 @@ struct ScheduleOutcome {
   int insertions = 0;
   int completed = 0;  // stands with every hole filled at the end
   double makespan = 0.0;
-  double wait = 0.0;  // s, summed
+  double wait = 0.0;              // s, summed
   std::vector<TimedCycle> timed;  // in dispatch order
 };
 

@@ -338,7 +338,8 @@ class Session {
         at_hole[k] = &e;
         auto& place = m.place[m.PlaceIndex(a, static_cast<int>(k))];
         place[0] = {2.0 * vertical(e, kHolePathTolerance) + options_.gripper_time,
-                    footprint({e.above.q, e.at.q}), {}};
+                    footprint({e.above.q, e.at.q}),
+                    {}};
         place[1] = {time({e.above.q, home}), footprint({e.above.q}), {}};
       }
       for (std::size_t k = 0; k < m.parts.size(); ++k) {
@@ -349,7 +350,8 @@ class Session {
         auto& pick = m.pick[m.PickIndex(a, static_cast<int>(k))];
         pick[0] = {time({home, g.above.q}), footprint({g.above.q}), {}};
         pick[1] = {2.0 * vertical(g, kPathTolerance) + options_.gripper_time,
-                   footprint({g.above.q, g.at.q}), {}};
+                   footprint({g.above.q, g.at.q}),
+                   {}};
         for (std::size_t j = 0; j < m.holes.size(); ++j) {
           if (at_hole[j] == nullptr || m.holes[j].kind != m.parts[k].kind) continue;
           if (problem_.ExcludedPlacement(Name(a), p.id, m.holes[j].name)) continue;
@@ -376,8 +378,9 @@ class Session {
       kinds[0].emplace_back(&pick[0], arm + m->parts[k].id);
       kinds[1].emplace_back(&pick[1], arm + m->parts[k].id);
       for (std::size_t j = 0; j < m->holes.size(); ++j) {
-        kinds[2].emplace_back(&m->transit[m->TransitIndex(a, static_cast<int>(k), static_cast<int>(j))],
-                              arm + m->parts[k].id + ">" + m->holes[j].name);
+        kinds[2].emplace_back(
+            &m->transit[m->TransitIndex(a, static_cast<int>(k), static_cast<int>(j))],
+            arm + m->parts[k].id + ">" + m->holes[j].name);
       }
     }
     for (std::size_t j = 0; j < m->holes.size(); ++j) {
@@ -1518,7 +1521,8 @@ PlanResult EventDrivenPlanner::Solve(const AssemblyProblem& problem) {
     std::vector<int> part_of, hole_of;
     const CycleModel model = ahead.BuildCycleModel(&part_of, &hole_of);
     if (static_cast<int>(model.parts.size()) > options_.lookahead_max_parts) break;
-    LookAheadResult searched = ImproveSchedule(model, {ScheduleOf(best, model)}, options_.lookahead);
+    LookAheadResult searched =
+        ImproveSchedule(model, {ScheduleOf(best, model)}, options_.lookahead);
     if (round == 0) report.model_start = searched.start.makespan;
     report.evaluations += searched.evaluations;
     if (static_cast<int>(model.parts.size()) <= options_.lookahead_exact.max_parts) {

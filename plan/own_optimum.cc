@@ -1,8 +1,8 @@
 #include "plan/own_optimum.h"
 
 #include <algorithm>
-#include <chrono>
 #include <bit>
+#include <chrono>
 #include <cstdint>
 #include <sstream>
 #include <unordered_map>
@@ -56,7 +56,8 @@ struct StateKey {
 struct StateKeyHash {
   std::size_t operator()(const StateKey& k) const {
     std::uint64_t h = k.holes * 0x9E3779B97F4A7C15ull;
-    h ^= (static_cast<std::uint64_t>(k.parts) << 32 | k.active) + 0x7F4A7C15ull + (h << 6) + (h >> 2);
+    h ^= (static_cast<std::uint64_t>(k.parts) << 32 | k.active) + 0x7F4A7C15ull + (h << 6) +
+         (h >> 2);
     return static_cast<std::size_t>(h);
   }
 };

@@ -138,7 +138,8 @@ bool PlanBenchOptions::IsValid(std::string* error) const {
   if (seeds < 1) return fail("seeds: must be >= 1, got " + std::to_string(seeds));
   if (frames < 1 || frames > 30) return fail("frames: must be in 1..30");
   for (int f : scaling_fuses) {
-    if (f < 1 || f > 64) return fail("scaling_fuses: each must be in 1..64, got " + std::to_string(f));
+    if (f < 1 || f > 64)
+      return fail("scaling_fuses: each must be in 1..64, got " + std::to_string(f));
   }
   if (scaling_seeds < 1) return fail("scaling_seeds: must be >= 1");
   if (!(detection_margin >= 0.0 && detection_margin <= 0.05))
@@ -154,47 +155,47 @@ bool PlanBenchOptions::IsValid(std::string* error) const {
 }
 
 nlohmann::json PlanBenchRun::ToJson() const {
-  return {{"kind", kind},
-          {"seed", seed},
-          {"strategy", strategy},
-          {"ran", ran},
-          {"verified", verified},
-          {"verdict", verdict},
-          {"note", note},
-          {"parts", parts},
-          {"parts_inserted", inserted},
-          {"assemblies_completed", completed},
-          {"waits", waits},
-          {"relocations", relocations},
-          {"makespan_s", makespan},
-          {"makespan_over_optimal", ratio > 0.0 ? nlohmann::json(ratio) : nlohmann::json(nullptr)},
-          {"planning_time_s", planning_time},
-          {"min_arm_clearance_m", min_clearance},
-          {"busy_share", busy_share},
-          {"proven_optimal", proven},
-          {"own_optimum_s", own_optimum > 0.0 ? nlohmann::json(own_optimum) : nlohmann::json()},
-          {"own_optimum_proven", own_proven},
-          {"makespan_over_own_optimum",
-           own_ratio > 0.0 ? nlohmann::json(own_ratio) : nlohmann::json()},
-          {"lookahead_kept", lookahead_kept},
-          {"planned_makespan_s", planned_makespan},
-          {"planner_time_s", planner_time},
-          {"emitted", emitted},
-          {"unsafe", unsafe},
-          {"failed_grasps", failed_grasps},
-          {"failed_releases", failed_releases},
-          {"refused_parts", refused_parts},
-          {"refused_holes", refused_holes},
-          {"inserted_planning_on_truth",
-           inserted_true >= 0 ? nlohmann::json(inserted_true) : nlohmann::json(nullptr)},
-          {"frames", frames},
-          {"perception_cpu_s", perception_cpu},
-          {"objects_bounded", bounded},
-          {"objects_within_bound", within_bound},
-          {"holes_bounded", holes_bounded},
-          {"holes_within_bound", holes_within_bound},
-          {"slowed_2x_arm_arm_violations",
-           slowed_arm_arm >= 0 ? nlohmann::json(slowed_arm_arm) : nlohmann::json(nullptr)}};
+  return {
+      {"kind", kind},
+      {"seed", seed},
+      {"strategy", strategy},
+      {"ran", ran},
+      {"verified", verified},
+      {"verdict", verdict},
+      {"note", note},
+      {"parts", parts},
+      {"parts_inserted", inserted},
+      {"assemblies_completed", completed},
+      {"waits", waits},
+      {"relocations", relocations},
+      {"makespan_s", makespan},
+      {"makespan_over_optimal", ratio > 0.0 ? nlohmann::json(ratio) : nlohmann::json(nullptr)},
+      {"planning_time_s", planning_time},
+      {"min_arm_clearance_m", min_clearance},
+      {"busy_share", busy_share},
+      {"proven_optimal", proven},
+      {"own_optimum_s", own_optimum > 0.0 ? nlohmann::json(own_optimum) : nlohmann::json()},
+      {"own_optimum_proven", own_proven},
+      {"makespan_over_own_optimum", own_ratio > 0.0 ? nlohmann::json(own_ratio) : nlohmann::json()},
+      {"lookahead_kept", lookahead_kept},
+      {"planned_makespan_s", planned_makespan},
+      {"planner_time_s", planner_time},
+      {"emitted", emitted},
+      {"unsafe", unsafe},
+      {"failed_grasps", failed_grasps},
+      {"failed_releases", failed_releases},
+      {"refused_parts", refused_parts},
+      {"refused_holes", refused_holes},
+      {"inserted_planning_on_truth",
+       inserted_true >= 0 ? nlohmann::json(inserted_true) : nlohmann::json(nullptr)},
+      {"frames", frames},
+      {"perception_cpu_s", perception_cpu},
+      {"objects_bounded", bounded},
+      {"objects_within_bound", within_bound},
+      {"holes_bounded", holes_bounded},
+      {"holes_within_bound", holes_within_bound},
+      {"slowed_2x_arm_arm_violations",
+       slowed_arm_arm >= 0 ? nlohmann::json(slowed_arm_arm) : nlohmann::json(nullptr)}};
 }
 
 std::string PlanBenchSummary::BriefReport() const {
@@ -259,7 +260,8 @@ std::string PlanBenchSummary::FullReport() const {
         const nlohmann::json& l = per["learnt"];
         s << "\nLearnt reward field vs default: median makespan "
           << Fixed(l["makespan_median_s"].get<double>()) << " s vs "
-          << Fixed(per[per.contains("field") ? "field" : "neural"]["makespan_median_s"].get<double>())
+          << Fixed(
+                 per[per.contains("field") ? "field" : "neural"]["makespan_median_s"].get<double>())
           << " s (ratio of medians "
           << Fixed(l["makespan_median_over_default_median"].get<double>(), 3)
           << ", median of per-layout ratios "
@@ -272,8 +274,9 @@ std::string PlanBenchSummary::FullReport() const {
           << Fixed(n["makespan_median_s"].get<double>()) << " s vs "
           << Fixed(per["field"]["makespan_median_s"].get<double>()) << " s (ratio of medians "
           << Fixed(n["makespan_median_over_field_median"].get<double>(), 3)
-          << ", median of per-layout ratios " << Fixed(n["makespan_over_field_median"].get<double>(), 3)
-          << "); fewer stands on " << n["seeds_completing_fewer_than_field"].get<int>()
+          << ", median of per-layout ratios "
+          << Fixed(n["makespan_over_field_median"].get<double>(), 3) << "); fewer stands on "
+          << n["seeds_completing_fewer_than_field"].get<int>()
           << " layouts; the look-ahead's plan kept on " << n["lookahead_kept"].get<int>()
           << ". Makespan / own optimum (the model's): median "
           << Fixed(n["own_ratio_median"].get<double>(), 3) << ", p90 "
@@ -481,10 +484,9 @@ PlanBenchSummary RunPlanBench(const PlanBenchOptions& options) {
             SetDetectionMargins(cell.catalogue(), seen, options.detection_margin, &on_seen.sim);
             SetDetectionMargins(cell.catalogue(), seen, options.detection_margin,
                                 &engineered_on_seen.sim);
-            const VerifiedPlan v = strategy == "neural" || strategy == "field"
-                                       ? PlanAndVerify(*space, seen, on_seen)
-                                   : strategy == "learnt"
-                                       ? PlanAndVerify(*learnt_space, seen, field_on_seen)
+            const VerifiedPlan v =
+                strategy == "neural" || strategy == "field" ? PlanAndVerify(*space, seen, on_seen)
+                : strategy == "learnt" ? PlanAndVerify(*learnt_space, seen, field_on_seen)
                                        : PlanAndVerifyEngineered(cell, seen, engineered_on_seen);
             FromPlan(v, &r);
             const AssignmentReport& assigned = v.plan.assignment;

@@ -108,7 +108,7 @@ struct PlanBenchRun {
   double own_optimum = 0.0;
   bool own_proven = false;
   double own_ratio = 0.0;
-  bool lookahead_kept = false;  // the look-ahead's plan was better than the field's
+  bool lookahead_kept = false;    // the look-ahead's plan was better than the field's
   double planned_makespan = 0.0;  // s, the planner's own, before the verification's interlocks
   double planner_time = 0.0;      // s, the accepted plan's planning alone (no verification)
   // Arm-arm violations with either arm 2x slower than planned (hw::SimulateSlowedArms on the

@@ -53,16 +53,12 @@ nlohmann::json PlanReportJson(const VerifiedPlan& v) {
   j["pmp_reaches"] = p.reaches;
   j["assemblies_completed"] = v.verification.report.assemblies_completed;
   const AssignmentReport& a = p.assignment;
-  j["assignment"] = {{"looked_ahead", a.looked_ahead},
-                     {"kept_lookahead", a.kept_lookahead},
-                     {"field_makespan_s", a.field_makespan},
-                     {"lookahead_makespan_s", a.lookahead_makespan},
-                     {"model_start_s", a.model_start},
-                     {"model_makespan_s", a.model_makespan},
-                     {"model_parts", a.model_parts},
-                     {"model_holes", a.model_holes},
-                     {"schedules_evaluated", a.evaluations},
-                     {"model_time_s", a.model_time}};
+  j["assignment"] = {
+      {"looked_ahead", a.looked_ahead},       {"kept_lookahead", a.kept_lookahead},
+      {"field_makespan_s", a.field_makespan}, {"lookahead_makespan_s", a.lookahead_makespan},
+      {"model_start_s", a.model_start},       {"model_makespan_s", a.model_makespan},
+      {"model_parts", a.model_parts},         {"model_holes", a.model_holes},
+      {"schedules_evaluated", a.evaluations}, {"model_time_s", a.model_time}};
   nlohmann::json tasks = nlohmann::json::array();
   for (const SubTask& t : p.sub_tasks) {
     nlohmann::json s = {{"arm", t.arm_name},
@@ -200,7 +196,8 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
     if (options.reward == RewardSource::kLearnt)
       writer.AddInput(arm.name() + "/reward", dir / "reward");
     for (const char* belief : {"calibration", "correction"}) {
-      if (std::filesystem::exists(dir / belief)) writer.AddInput(arm.name() + "/" + belief, dir / belief);
+      if (std::filesystem::exists(dir / belief))
+        writer.AddInput(arm.name() + "/" + belief, dir / belief);
     }
   }
   io::Manifest& m = writer.manifest();

@@ -44,9 +44,8 @@ std::vector<int> HoleTiers(const CycleModel& model) {
   }
   std::vector<int> stands(model.stands.size());
   std::iota(stands.begin(), stands.end(), 0);
-  std::stable_sort(stands.begin(), stands.end(), [&](int x, int y) {
-    return free_of_stand[x].size() < free_of_stand[y].size();
-  });
+  std::stable_sort(stands.begin(), stands.end(),
+                   [&](int x, int y) { return free_of_stand[x].size() < free_of_stand[y].size(); });
   std::vector<int> tier(model.holes.size(), 1);
   for (int s : stands) {
     if (free_of_stand[s].empty()) continue;
@@ -238,8 +237,8 @@ LookAheadResult ImproveSchedule(const CycleModel& model, const std::vector<Cycle
   CycleSchedule current = r.schedule;
   ScheduleOutcome current_outcome = r.outcome;
   int since_best = 0;
-  for (int tries = 0; r.evaluations < options.max_evaluations && tries < 4 * options.max_evaluations;
-       ++tries) {
+  for (int tries = 0;
+       r.evaluations < options.max_evaluations && tries < 4 * options.max_evaluations; ++tries) {
     CycleSchedule candidate = current;
     if (!mover.Apply(&candidate)) continue;
     ++r.evaluations;

@@ -138,7 +138,8 @@ TEST(Scene, OverlappingObjectsAreRefused) {
 TEST(Footprints, RectangleAndDiscGeometry) {
   const Catalogue c = DefaultCatalogue();
   SceneObject stand{"s", "stand-3x14", {0, 0, 0}, 0.0, {}, std::nullopt, std::nullopt};
-  SceneObject fuse{"f", "fuse-14x51", {0.075 + 0.007 + 0.001, 0, 0}, 0.0, {}, std::nullopt, std::nullopt};
+  SceneObject fuse{"f",          "fuse-14x51", {0.075 + 0.007 + 0.001, 0, 0}, 0.0, {},
+                   std::nullopt, std::nullopt};
   EXPECT_FALSE(FootprintsOverlap(stand, c.Get(stand.kind), fuse, c.Get(fuse.kind)));
   EXPECT_TRUE(FootprintsOverlap(stand, c.Get(stand.kind), fuse, c.Get(fuse.kind), 0.003));
   stand.yaw = M_PI / 2;  // now the stand's length runs along y

@@ -24,8 +24,8 @@ CycleModel Uniform(int arms, int parts, const std::vector<int>& stand_sizes,
   for (std::size_t s = 0; s < stand_sizes.size(); ++s) {
     m.stands.push_back({stand_sizes[s], 0});
     for (int h = 0; h < stand_sizes[s]; ++h) {
-      m.holes.push_back({"s" + std::to_string(s) + "/h" + std::to_string(h + 1), 0,
-                         static_cast<int>(s)});
+      m.holes.push_back(
+          {"s" + std::to_string(s) + "/h" + std::to_string(h + 1), 0, static_cast<int>(s)});
     }
   }
   m.Allocate();
@@ -37,7 +37,8 @@ CycleModel Uniform(int arms, int parts, const std::vector<int>& stand_sizes,
         m.transit[m.TransitIndex(a, p, h)] = {0.0, quarter.footprint, {}};
       }
     }
-    for (std::size_t h = 0; h < m.holes.size(); ++h) m.place[m.PlaceIndex(a, h)] = {quarter, quarter};
+    for (std::size_t h = 0; h < m.holes.size(); ++h)
+      m.place[m.PlaceIndex(a, h)] = {quarter, quarter};
   }
   return m;
 }
@@ -176,8 +177,8 @@ TEST(OwnOptimum, MatchesBruteForceOnRandomModels) {
   std::uniform_real_distribution<double> time(0.5, 3.0), place(0.0, 1.0);
   for (int trial = 0; trial < 12; ++trial) {
     const int parts = 3 + trial % 2;
-    CycleModel m = Uniform(2, parts, trial % 3 == 0 ? std::vector<int>{2, 2} : std::vector<int>{3, 1},
-                           {1.0, 1.0});
+    CycleModel m = Uniform(
+        2, parts, trial % 3 == 0 ? std::vector<int>{2, 2} : std::vector<int>{3, 1}, {1.0, 1.0});
     if (trial % 4 == 1) m.parts[0].kind = 1, m.holes[0].kind = 1;
     auto phase = [&](double y) {
       return CycleModel::Phase{time(rng), {Eigen::Vector3d(place(rng), y, 0)}, {}};
@@ -187,7 +188,8 @@ TEST(OwnOptimum, MatchesBruteForceOnRandomModels) {
         m.pick[m.PickIndex(a, p)] = {phase(0.0), phase(0.0)};
         // Not every arm takes every part.
         if ((p + a + trial) % 5 == 0) m.pick[m.PickIndex(a, p)][1].duration = CycleModel::kNever;
-        for (std::size_t h = 0; h < m.holes.size(); ++h) m.transit[m.TransitIndex(a, p, h)] = phase(1.0);
+        for (std::size_t h = 0; h < m.holes.size(); ++h)
+          m.transit[m.TransitIndex(a, p, h)] = phase(1.0);
       }
       for (std::size_t h = 0; h < m.holes.size(); ++h) {
         m.place[m.PlaceIndex(a, h)] = {phase(0.5), phase(0.5)};

@@ -42,7 +42,8 @@ TEST(LookAhead, NeverLessThanTheRewardFieldAndOftenShorter) {
       if (a.parts_inserted == r.parts_inserted) {
         EXPECT_GE(a.assemblies_completed, r.assemblies_completed) << what;
       }
-      if (a.parts_inserted == r.parts_inserted && a.assemblies_completed == r.assemblies_completed) {
+      if (a.parts_inserted == r.parts_inserted &&
+          a.assemblies_completed == r.assemblies_completed) {
         EXPECT_LE(ahead.plan.makespan, field.plan.makespan + 1e-9) << what;
         shorter += ahead.plan.makespan < field.plan.makespan - 0.1;
       }
