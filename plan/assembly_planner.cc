@@ -2,6 +2,8 @@
 
 #include <sstream>
 
+#include "io/error.h"
+
 #include "plan/event_driven_planner.h"
 
 namespace bodyspace::plan {
@@ -39,6 +41,17 @@ bool AssemblyPlannerOptions::IsValid(std::string* error) const {
   if (!optimum.IsValid(&nested)) return fail("optimum." + nested);
   if (!lookahead_exact.IsValid(&nested)) return fail("lookahead_exact." + nested);
   return true;
+}
+
+const char* ToString(AssemblyPlannerOptions::HandOver hand_over) {
+  return hand_over == AssemblyPlannerOptions::HandOver::kLeastActivity ? "least-activity"
+                                                                        : "aim-line";
+}
+
+AssemblyPlannerOptions::HandOver HandOverFromString(const std::string& name) {
+  if (name == "aim-line") return AssemblyPlannerOptions::HandOver::kAimLine;
+  if (name == "least-activity") return AssemblyPlannerOptions::HandOver::kLeastActivity;
+  throw Error("unknown hand-over rule '" + name + "' (known: aim-line, least-activity)");
 }
 
 std::string AssignmentReport::BriefReport() const {

@@ -80,6 +80,13 @@ struct AssemblyPlannerOptions {
   bool holes_by_reward = true;
   // Cooperation by relocation to the empty area of the shared workspace.
   bool relocation = true;
+  // Where a relocated part is put down. The paper's rule: the least activated neuron of the
+  // whole shared region that both arms reach (learn::FindEmptyArea over every lower-layer
+  // shared neuron, the next least activated when an arm's body model does not reach it). The
+  // aim line: the shared neuron nearest a point that walks along the way from the part to the
+  // hole the other arm is to fill (below, Relocation).
+  enum class HandOver { kAimLine, kLeastActivity };
+  HandOver hand_over = HandOver::kLeastActivity;
   // Which arm takes which part into which hole, and when. The paper's rule decides as each arm
   // becomes free (its reward field, the stands to complete); the look-ahead plans the whole
   // layout on the planner's own cycle times (plan/schedule_search.h), the arms follow that
@@ -121,6 +128,9 @@ enum class PlanStatus {
   kFailed,          // no program that passes the simulator (PlanAndVerify)
 };
 const char* ToString(PlanStatus status);
+const char* ToString(AssemblyPlannerOptions::HandOver hand_over);
+// "aim-line" or "least-activity"; throws Error naming the known ones otherwise.
+AssemblyPlannerOptions::HandOver HandOverFromString(const std::string& name);
 
 // One sub-task of one arm: from home to a part, to a hole (or the empty area), back home.
 struct SubTask {

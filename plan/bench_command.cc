@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   std::string kinds = "all";
   bool no_figures = false, no_exact = false, no_field = false, no_own_optimum = false;
   std::string scenes = "detected";
+  std::string hand_over = "least-activity";
   std::string engineered_kinematics = "exact";
   std::vector<std::string> calibrations;
   return io::StageMain(
@@ -68,6 +69,12 @@ int main(int argc, char** argv) {
         plan->add_flag("--no-field", no_field,
                        "do not also run the neural planner with the paper's assignment by reward "
                        "field alone (strategy 'field', the look-ahead's baseline)");
+        plan->add_option("--hand-over", hand_over,
+                         "where the neural planners put a relocated part down: aim-line (near "
+                         "the way from the part to its hole) or least-activity (the paper's "
+                         "least activated neuron of the shared region)")
+            ->check(CLI::IsMember({"aim-line", "least-activity"}))
+            ->capture_default_str();
         plan->add_flag("--no-own-optimum", no_own_optimum,
                        "do not search the look-ahead's model for its optimum (the cell's own)");
         plan->add_option("--scaling", o.scaling_fuses,
@@ -86,6 +93,7 @@ int main(int argc, char** argv) {
           o.run_exact = !no_exact;
           o.field_too = !no_field;
           o.own_optimum = !no_own_optimum;
+          o.neural.planner.hand_over = plan::HandOverFromString(hand_over);
           o.detected_scenes = scenes == "detected";
           if (kinds != "all") {
             o.kinds.clear();

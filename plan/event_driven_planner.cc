@@ -1190,52 +1190,79 @@ class Session {
       const double edge = 0.5 * p.kind->diameter + 0.01;
       std::optional<Cycle> c;
       bool admissible = false;
-      std::vector<char> tried(candidates.size(), 0);
-      for (int tries = 0; !c && tries < kRelocationTries;) {
-        const Eigen::Vector2d aim = from + way * (along / length);
-        int best = -1;
-        double best_d = std::numeric_limits<double>::infinity();
-        for (int k = 0; k < static_cast<int>(candidates.size()); ++k) {
-          if (tried[k]) continue;
-          const double dk = (map.weight(candidates[k]).head<2>() - aim).norm();
-          if (dk < best_d) best_d = dk, best = k;
-        }
-        if (best < 0) break;
-        tried[best] = 1;
-        const int n = candidates[best];
-        const learn::EmptyArea area =
-            learn::FindEmptyArea(map, std::vector<int>{n}, footprints, options_.empty_area);
-        if (!area.found()) continue;
-        io::SceneObject spot;
-        spot.position = Eigen::Vector3d(area.position.x(), area.position.y(), 0.0);
-        if ((spot.position.head<2>().array() < tray.min_xy.array() + edge).any() ||
-            (spot.position.head<2>().array() > tray.max_xy.array() - edge).any()) {
-          continue;
-        }
-        admissible = true;
-        ++tries;
-        const Eigen::Vector3d put = hw::GraspPointOf(spot, *p.kind);
-        const ReachEntry& by_a = ReachPoint(a, put);
-        const ReachEntry& by_b = ReachPoint(b, put);
-        if (!by_a.ok || !by_b.ok) {
-          if (!by_a.ok) {
-            p.last_failure =
-                "relocation: " + Name(a) + " does not reach the empty area: " + by_a.why;
+      // The paper's rule, when chosen, first; the aim line when it finds no place that both
+      // arms reach and that PMP plans into (the least activated places can all lie where one
+      // arm's reach ends).
+      const bool by_activity =
+          options_.hand_over == AssemblyPlannerOptions::HandOver::kLeastActivity;
+      for (int rule = by_activity ? 0 : 1; rule < 2 && !c; ++rule) {
+        const bool least_activity = rule == 0;
+        std::vector<char> tried(candidates.size(), 0);
+        along = 0.5 * length;
+        for (int tries = 0; !c && tries < kRelocationTries;) {
+          int best = -1;
+          learn::EmptyArea area;
+          if (least_activity) {
+            // The paper's rule: the least activated admissible neuron of the whole shared region
+            // (of those not tried yet).
+            std::vector<int> left;
+            for (int k = 0; k < static_cast<int>(candidates.size()); ++k) {
+              if (!tried[k]) left.push_back(candidates[k]);
+            }
+            if (left.empty()) break;
+            area = learn::FindEmptyArea(map, left, footprints, options_.empty_area);
+            if (!area.found()) break;
+            for (int k = 0; k < static_cast<int>(candidates.size()); ++k) {
+              if (candidates[k] == area.neuron) best = k;
+            }
+            if (best < 0) break;
+            tried[best] = 1;
           } else {
-            p.last_failure = Name(b) + " would not reach the empty area: " + by_b.why;
+            const Eigen::Vector2d aim = from + way * (along / length);
+            double best_d = std::numeric_limits<double>::infinity();
+            for (int k = 0; k < static_cast<int>(candidates.size()); ++k) {
+              if (tried[k]) continue;
+              const double dk = (map.weight(candidates[k]).head<2>() - aim).norm();
+              if (dk < best_d) best_d = dk, best = k;
+            }
+            if (best < 0) break;
+            tried[best] = 1;
+            area = learn::FindEmptyArea(map, std::vector<int>{candidates[best]}, footprints,
+                                        options_.empty_area);
+            if (!area.found()) continue;
           }
-          // Towards the arm that stays short; when both do, the point stays and the next-nearest
-          // neuron is tried.
-          const double shift = std::max(by_a.ok ? 0.0 : by_a.miss, by_b.ok ? 0.0 : by_b.miss);
-          if (by_a.ok != by_b.ok) {
-            along = std::clamp(along + (by_b.ok ? -1.0 : 1.0) * std::max(shift, 0.01), 0.0, length);
+          io::SceneObject spot;
+          spot.position = Eigen::Vector3d(area.position.x(), area.position.y(), 0.0);
+          if ((spot.position.head<2>().array() < tray.min_xy.array() + edge).any() ||
+              (spot.position.head<2>().array() > tray.max_xy.array() - edge).any()) {
+            continue;
           }
-          continue;
+          admissible = true;
+          ++tries;
+          const Eigen::Vector3d put = hw::GraspPointOf(spot, *p.kind);
+          const ReachEntry& by_a = ReachPoint(a, put);
+          const ReachEntry& by_b = ReachPoint(b, put);
+          if (!by_a.ok || !by_b.ok) {
+            if (!by_a.ok) {
+              p.last_failure =
+                  "relocation: " + Name(a) + " does not reach the empty area: " + by_a.why;
+            } else {
+              p.last_failure = Name(b) + " would not reach the empty area: " + by_b.why;
+            }
+            // Towards the arm that stays short; when both do, the point stays and the next-nearest
+            // neuron is tried.
+            const double shift = std::max(by_a.ok ? 0.0 : by_a.miss, by_b.ok ? 0.0 : by_b.miss);
+            if (by_a.ok != by_b.ok) {
+              along =
+                  std::clamp(along + (by_b.ok ? -1.0 : 1.0) * std::max(shift, 0.01), 0.0, length);
+            }
+            continue;
+          }
+          std::string why;
+          bool part_side = false;
+          c = PlanCycle(a, p, put, -1, &why, &part_side);
+          if (!c) p.last_failure = "relocation: " + why;
         }
-        std::string why;
-        bool part_side = false;
-        c = PlanCycle(a, p, put, -1, &why, &part_side);
-        if (!c) p.last_failure = "relocation: " + why;
       }
       if (!admissible) p.last_failure = "no empty area shared with " + Name(b);
       if (!c) continue;

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   std::string strategy = "neural";
   std::string reward = "default";
   std::string assignment = "lookahead";
+  std::string hand_over = "least-activity";
   std::string engineered_kinematics = "nominal";
   std::vector<std::string> calibrations;
   return io::StageMain(
@@ -37,6 +38,12 @@ int main(int argc, char** argv) {
                        "layout on the planner's own cycle times, kept when better) or field (the "
                        "paper's choice by reward field as each arm becomes free)")
             ->check(CLI::IsMember({"lookahead", "field"}))
+            ->capture_default_str();
+        app.add_option("--hand-over", hand_over,
+                       "neural: where a relocated part is put down: aim-line (the shared neuron "
+                       "nearest the way from the part to its hole) or least-activity (the "
+                       "paper's least activated neuron of the shared region)")
+            ->check(CLI::IsMember({"aim-line", "least-activity"}))
             ->capture_default_str();
         app.add_option("--scene", o.scene_path, "scene file (bodyspace.scene/1), e.g. detected")
             ->required();
@@ -69,6 +76,7 @@ int main(int argc, char** argv) {
           o.figures = !no_figures;
           o.robot_programs = !no_robot_programs;
           o.planning.planner.serialise_all = serial;
+          o.planning.planner.hand_over = plan::HandOverFromString(hand_over);
           o.planning.planner.assignment =
               assignment == "field" ? plan::AssemblyPlannerOptions::Assignment::kRewardField
                                     : plan::AssemblyPlannerOptions::Assignment::kLookAhead;

@@ -203,6 +203,7 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
   io::Manifest& m = writer.manifest();
   m.producer.options = {{"strategy", ToString(options.strategy)},
                         {"reward", ToString(options.reward)},
+                        {"hand_over", ToString(options.planning.planner.hand_over)},
                         {"assignment", options.planning.planner.assignment ==
                                                AssemblyPlannerOptions::Assignment::kLookAhead
                                            ? "lookahead"
