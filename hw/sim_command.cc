@@ -9,7 +9,7 @@
 int main(int argc, char** argv) {
   using namespace bodyspace;
   hw::SimStageOptions o;
-  bool no_figures = false, verbose = false, ignore_digest = false;
+  bool no_figures = false, no_replay = false, verbose = false, ignore_digest = false;
   std::vector<std::string> slow;
   return io::StageMain(
       argc, argv, "sim", "execute a robot program on the true kinematics and check it",
@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
         app.add_option("--speed-limit", o.sim.speed_limit_fraction,
                        "fraction of the rated joint speeds a program may use, (0, 1]")
             ->capture_default_str();
-        app.add_flag("--no-figures", no_figures, "do not write the PNG figures");
+        app.add_flag("--no-figures", no_figures, "do not write the PNG figures nor replay.html");
+        app.add_flag("--no-replay", no_replay, "do not write replay.html (the execution in 3D)");
         app.add_option("--planned-on", o.planned_scene_path,
                        "scene the program was planned on (a detected one): the true --scene is "
                        "run under its object ids, matched by kind and position")
@@ -50,6 +51,7 @@ int main(int argc, char** argv) {
         app.add_flag("-v,--verbose", verbose, "print the full report");
         return [&]() {
           o.figures = !no_figures;
+          o.replay = !no_replay;
           o.sim.check_scene_digest = !ignore_digest;
           for (const std::string& s : slow) {
             const std::size_t eq = s.find('=');

@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "hw/cell.h"
+#include "hw/replay.h"
 #include "hw/scene_matching.h"
 #include "hw/sim_figures.h"
 #include "io/error.h"
@@ -68,6 +69,17 @@ SimulationSummary RunSimStage(const SimStageOptions& options) {
   if (options.figures) {
     SimTopView(cell, scene, summary).SavePng(writer.PathFor("top_view.png").string());
     SimGantt(summary).SavePng(writer.PathFor("gantt.png").string());
+    if (options.replay) {
+      ReplayOptions replay;
+      replay.title = "bodyspace sim: " + options.program_path;
+      replay.source = "sim";
+      replay.arm_time_scale = sim.arm_time_scale;
+      replay.world = sim.world;
+      replay.notes = {std::string("simulator: ") + io::SimVerdictName(summary.report.verdict) +
+                      ": " + summary.message};
+      io::WriteReplayPage(writer.PathFor("replay.html"),
+                          SampleReplay(cell.true_arms(), cell, scene, program, replay));
+    }
   }
   io::Manifest& m = writer.manifest();
   m.producer.options = sim.ToJson();

@@ -16,3 +16,25 @@ target_include_directories(bodyspace_io PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gene
 add_executable(bodyspace ${CMAKE_CURRENT_SOURCE_DIR}/front/bodyspace_main.cc)
 target_link_libraries(bodyspace PRIVATE bodyspace_io)
 target_compile_definitions(bodyspace PRIVATE BODYSPACE_PROJECT_VERSION="${PROJECT_VERSION}")
+# three.js for the replay pages (io/replay_page.h), from the npm registry at build time and
+# compiled in; without npm or the registry the pages fall back to a 2D canvas.
+set(BODYSPACE_THREEJS_VERSION 0.158.0)
+option(BODYSPACE_THREEJS "Inline three.js from the npm registry into replay pages" ON)
+set(BODYSPACE_NPM "")
+if(BODYSPACE_THREEJS)
+  find_program(BODYSPACE_NPM_PROGRAM npm)
+  if(BODYSPACE_NPM_PROGRAM)
+    set(BODYSPACE_NPM ${BODYSPACE_NPM_PROGRAM})
+  else()
+    message(STATUS "npm not found: replay pages will use their 2D canvas, not three.js")
+  endif()
+endif()
+set(BODYSPACE_THREEJS_CC ${CMAKE_CURRENT_BINARY_DIR}/generated/io/three_js.cc)
+add_custom_command(
+  OUTPUT ${BODYSPACE_THREEJS_CC}
+  COMMAND ${CMAKE_COMMAND} -DNPM=${BODYSPACE_NPM} -DVERSION=${BODYSPACE_THREEJS_VERSION}
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/three -DOUT=${BODYSPACE_THREEJS_CC}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/three_js.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/three_js.cmake
+  COMMENT "three.js ${BODYSPACE_THREEJS_VERSION} from the npm registry")
+target_sources(bodyspace_io PRIVATE ${BODYSPACE_THREEJS_CC})

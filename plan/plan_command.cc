@@ -9,7 +9,8 @@
 int main(int argc, char** argv) {
   using namespace bodyspace;
   plan::PlanStageOptions o;
-  bool no_figures = false, no_robot_programs = false, verbose = false, serial = false;
+  bool no_figures = false, no_replay = false, no_robot_programs = false, verbose = false,
+       serial = false;
   std::string strategy = "neural";
   std::string reward = "default";
   std::string assignment = "lookahead";
@@ -62,11 +63,14 @@ int main(int argc, char** argv) {
                        "ARM=DIR: the calibration artifact (or calibrated URDF) of an arm, for "
                        "--engineered-kinematics calibrated; once per arm");
         app.add_flag("--serial", serial, "one arm at a time from the start");
-        app.add_flag("--no-figures", no_figures, "do not write the PNG figures");
+        app.add_flag("--no-figures", no_figures, "do not write the PNG figures nor replay.html");
+        app.add_flag("--no-replay", no_replay,
+                     "do not write figures/replay.html (the verified program in 3D)");
         app.add_flag("--no-robot-programs", no_robot_programs, "do not write VAL3 and ROS files");
         app.add_flag("-v,--verbose", verbose, "print the full report");
         return [&]() {
           o.figures = !no_figures;
+          o.replay = !no_replay;
           o.robot_programs = !no_robot_programs;
           o.planning.planner.serialise_all = serial;
           o.planning.planner.assignment =

@@ -1,6 +1,7 @@
 #include "plan/plan_stage.h"
 
 #include "hw/cell_urdf.h"
+#include "hw/replay.h"
 #include "hw/sim_figures.h"
 #include "hw/val3_export.h"
 #include "io/atomic_file.h"
@@ -185,6 +186,19 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
     hw::SimGantt(traced).SavePng(writer.PathFor("figures/gantt.png").string());
     hw::SimTopView(believed, scene, traced)
         .SavePng(writer.PathFor("figures/top_view.png").string());
+    if (options.replay) {
+      // On the arms the program was verified with, as the Gantt chart above.
+      hw::ReplayOptions replay;
+      replay.title = "bodyspace plan: " + options.scene_path;
+      replay.source = "plan";
+      replay.world = so.world;
+      replay.notes = {std::to_string(v.plan.insertions) + " insertions, " +
+                      std::to_string(v.plan.relocations) +
+                      " relocations; simulator: " + io::SimVerdictName(traced.report.verdict)};
+      io::WriteReplayPage(
+          writer.PathFor("figures/replay.html"),
+          hw::SampleReplay(believed.true_arms(), believed, scene, v.plan.program, replay));
+    }
   }
   writer.AddInput("cell", cell_path);
   writer.AddInput("scene", options.scene_path);

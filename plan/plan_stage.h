@@ -12,7 +12,8 @@ namespace bodyspace::plan {
 // from MODELS_DIR/<arm>/{body,space} (and <arm>/reward with a learnt reward), verifies the
 // program with the cell simulator and writes a "plan" artifact: program.json
 // (bodyspace.program/1), report.json, val3/<App>/ per arm, ros/<arm>/step_<k>.yaml and
-// ros/combined.yaml, figures/decision_<k>.png (the paper's Fig. 6 panels) and figures/gantt.png.
+// ros/combined.yaml, figures/decision_<k>.png (the paper's Fig. 6 panels), figures/gantt.png,
+// figures/top_view.png and figures/replay.html (the verified program in 3D, io/replay_page.h).
 // Nothing is written when no program passes the simulator.
 struct PlanStageOptions {
   std::string cell_path;   // empty: the built-in reference cell
@@ -21,6 +22,7 @@ struct PlanStageOptions {
   std::string out_dir;     // artifact directory to create
   bool overwrite = false;
   bool figures = true;
+  bool replay = true;          // figures/replay.html, written with the figures
   bool robot_programs = true;  // VAL3 and ROS files
   // When the scene is a detected one (its objects carry a confidence) the program is verified
   // against what the camera saw and must still pass where the objects really are: the
