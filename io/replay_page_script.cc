@@ -121,8 +121,7 @@ function eye() {
           target[2] + orbit.dist * Math.sin(orbit.el)];
 }
 
-let render;
-if (typeof THREE !== 'undefined') {
+function make3D() {
   const renderer = new THREE.WebGLRenderer({antialias: true});
   renderer.setClearColor(0xffffff);
   view.appendChild(renderer.domElement);
@@ -192,7 +191,7 @@ if (typeof THREE !== 'undefined') {
   lineGeom.setAttribute('position', new THREE.BufferAttribute(new Float32Array(6), 3));
   const line = new THREE.Line(lineGeom, new THREE.LineBasicMaterial({color: 0xd62728}));
   scene.add(line);
-  render = function (f, t) {
+  return function (f, t) {
     for (const [s, m] of solids) m.visible = solidVisible(s, t);
     arms.forEach(function (a, i) {
       a.radii.forEach(function (r, k) { armCaps[i][k](f.arms[i], 6 * k, r); });
@@ -210,12 +209,13 @@ if (typeof THREE !== 'undefined') {
     camera.lookAt(target[0], target[1], target[2]);
     renderer.render(scene, camera);
   };
-} else {
-  // Without three.js: an orthographic view of the same orbit, capsules as thick round lines
-  // drawn back to front.
+}
+// Without three.js or WebGL: an orthographic view of the same orbit, capsules as thick round
+// lines drawn back to front.
+function make2D() {
   const canvas = el('canvas', {}, view);
   const g = canvas.getContext('2d');
-  render = function (f, t) {
+  return function (f, t) {
     const w = canvas.width = view.clientWidth, h = canvas.height = view.clientHeight;
     const scale = Math.min(w, h) / (0.55 * orbit.dist);
     const ca = Math.cos(orbit.az), sa = Math.sin(orbit.az), ce = Math.cos(orbit.el), se = Math.sin(orbit.el);
@@ -265,6 +265,15 @@ if (typeof THREE !== 'undefined') {
     }
   };
 }
+let render = null, mode = '2d';
+if (typeof THREE !== 'undefined') {
+  try { render = make3D(); mode = '3d'; } catch (err) {
+    el('p', {class: 'notice', text: 'WebGL is not available (' + err.message + '): drawn with a 2D canvas.'}, head);
+    view.innerHTML = '';
+    view.appendChild(overlay);
+  }
+}
+if (!render) render = make2D();
 
 let now = 0, playing = false, last = null;
 function draw() {
@@ -294,7 +303,8 @@ function tick(ts) {
   requestAnimationFrame(tick);
 }
 window.addEventListener('resize', draw);
-window.bodyspaceReplay = {setTime: setTime, frames: frames.length, three: typeof THREE !== 'undefined'};
+window.bodyspaceReplay = {setTime: setTime, frames: frames.length, mode: mode};
+document.body.setAttribute('data-replay-mode', mode);
 draw();
 })();
 )js";

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -34,8 +37,8 @@ ReplayData TwoArms() {
     const double gap = 0.5 - 0.37 * f.time;  // axis distance
     f.arms = {{{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 0.5), 0.05}},
               {{Eigen::Vector3d(gap, 0, 0), Eigen::Vector3d(gap, 0, 0.5), 0.05}}};
-    f.held = {std::nullopt, ReplaySegment{Eigen::Vector3d(gap, 0, 0), Eigen::Vector3d(gap, 0, -0.05),
-                                          0.007}};
+    f.held = {std::nullopt,
+              ReplaySegment{Eigen::Vector3d(gap, 0, 0), Eigen::Vector3d(gap, 0, -0.05), 0.007}};
     ReplayApproach a;
     a.distance = gap - 0.1;
     a.time = f.time;
@@ -83,7 +86,8 @@ TEST(ReplayPage, EmbedsDataThatReadsBack) {
 // url(, import or fetch( in front of it.
 std::vector<std::string> Loads(const std::string& html) {
   std::vector<std::string> loads;
-  for (std::size_t at = html.find("http"); at != std::string::npos; at = html.find("http", at + 1)) {
+  for (std::size_t at = html.find("http"); at != std::string::npos;
+       at = html.find("http", at + 1)) {
     if (html.compare(at, 7, "http://") != 0 && html.compare(at, 8, "https://") != 0) continue;
     std::string before = html.substr(at >= 12 ? at - 12 : 0, at >= 12 ? 12 : at);
     std::erase_if(before, [](char c) { return c == '"' || c == '\'' || c == ' ' || c == '`'; });
@@ -123,6 +127,36 @@ TEST(ReplayPage, InlinesThreeJsWhenTheBuildHadIt) {
   EXPECT_EQ(ReplayJsonFromPage(html)["three_js"], "0.158.0");
   // The library, the data and the page's script: a 1 s page stays near the library's size.
   EXPECT_LT(html.size(), ThreeJsSource().size() + 100000);
+}
+
+// The page's script runs in a real browser: headless Chromium prints the DOM after the script
+// built the controls and drew the first frame.
+TEST(ReplayPage, RunsInHeadlessChromium) {
+  std::string browser;
+  for (const char* candidate : {"/usr/bin/chromium", "/usr/bin/chromium-browser"}) {
+    if (std::filesystem::exists(candidate)) browser = candidate;
+  }
+  if (browser.empty()) GTEST_SKIP() << "no chromium binary";
+  const bodyspace::testing::TestDir dir;
+  const std::filesystem::path path = dir.path() / "replay.html";
+  WriteReplayPage(path, TwoArms());
+  const std::string cmd = "timeout 60 " + browser +
+                          " --headless --no-sandbox --disable-gpu --no-first-run "
+                          "--user-data-dir=" +
+                          (dir.path() / "profile").string() +
+                          " --virtual-time-budget=2000 --dump-dom file://" + path.string() +
+                          " 2>/dev/null";
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  ASSERT_NE(pipe, nullptr);
+  std::string dom;
+  std::array<char, 4096> buffer;
+  while (const std::size_t n = fread(buffer.data(), 1, buffer.size(), pipe.get())) {
+    dom.append(buffer.data(), n);
+  }
+  EXPECT_NE(dom.find("data-replay-mode=\""), std::string::npos) << dom.substr(0, 2000);
+  EXPECT_NE(dom.find("0.00 / 1.00 s"), std::string::npos);
+  EXPECT_NE(dom.find("closest approach 400.0 mm"), std::string::npos);
+  EXPECT_NE(dom.find("id=\"slider\""), std::string::npos);
 }
 
 TEST(ReplayPage, APageWithoutDataIsAnError) {
