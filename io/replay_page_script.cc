@@ -305,7 +305,9 @@ function tick(ts) {
 window.addEventListener('resize', draw);
 window.bodyspaceReplay = {setTime: setTime, frames: frames.length, mode: mode};
 document.body.setAttribute('data-replay-mode', mode);
-draw();
+// #t=<seconds> opens the page at that time (a link to a moment of the program).
+const start = /t=([0-9.]+)/.exec(location.hash);
+setTime(start ? parseFloat(start[1]) : 0);
 })();
 )js";
 

@@ -140,12 +140,12 @@ TEST(ReplayPage, RunsInHeadlessChromium) {
   const bodyspace::testing::TestDir dir;
   const std::filesystem::path path = dir.path() / "replay.html";
   WriteReplayPage(path, TwoArms());
-  const std::string cmd = "timeout 60 " + browser +
-                          " --headless --no-sandbox --disable-gpu --no-first-run "
-                          "--user-data-dir=" +
-                          (dir.path() / "profile").string() +
-                          " --virtual-time-budget=2000 --dump-dom file://" + path.string() +
-                          " 2>/dev/null";
+  const std::string cmd =
+      "timeout 60 " + browser +
+      " --headless --no-sandbox --disable-gpu --no-first-run --disable-extensions "
+      "--user-data-dir=" +
+      (dir.path() / "profile").string() + " --virtual-time-budget=500 --dump-dom file://" +
+      path.string() + " 2>/dev/null";
   std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
   ASSERT_NE(pipe, nullptr);
   std::string dom;
