@@ -24,11 +24,13 @@ endif()
 file(MAKE_DIRECTORY ${WORK})
 set(tarball ${WORK}/three-${VERSION}.tgz)
 if(NOT EXISTS ${tarball})
-  execute_process(COMMAND ${NPM} pack three@${VERSION} --silent
+  execute_process(COMMAND ${NPM} pack three@${VERSION} --loglevel=error --fetch-retries=1
                   WORKING_DIRECTORY ${WORK} RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err
                   TIMEOUT 300)
   if(NOT rc EQUAL 0 OR NOT EXISTS ${tarball})
     string(REGEX REPLACE "[\"\\\\\n]" " " err "${err}")
+    # The reason is shown on every page, which names no address.
+    string(REGEX REPLACE "https?://" "" err "${err}")
     string(SUBSTRING "${err}" 0 160 err)
     write_stub("npm pack three@${VERSION} failed: ${err}")
     return()
