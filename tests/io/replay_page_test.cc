@@ -144,8 +144,7 @@ TEST(ReplayPage, RunsInHeadlessChromium) {
       "timeout 60 " + browser +
       " --headless --no-sandbox --disable-gpu --no-first-run --disable-extensions "
       "--user-data-dir=" +
-      (dir.path() / "profile").string() + " --virtual-time-budget=500 --dump-dom file://" +
-      path.string() + " 2>/dev/null";
+      (dir.path() / "profile").string() + " --dump-dom file://" + path.string() + " 2>/dev/null";
   std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
   ASSERT_NE(pipe, nullptr);
   std::string dom;
