@@ -9,17 +9,17 @@
 
 namespace bodyspace::hw {
 
-double SegmentSegmentDistance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
-                              const Eigen::Vector3d& p2, const Eigen::Vector3d& q2) {
+double SegmentSegmentClosestPoints(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
+                                   const Eigen::Vector3d& p2, const Eigen::Vector3d& q2,
+                                   Eigen::Vector3d* c1, Eigen::Vector3d* c2) {
   // Ericson, Real-Time Collision Detection, 5.1.9 (ClosestPtSegmentSegment).
   constexpr double kEpsilon = 1e-18;  // squared length (m^2) below which a segment is a point
   const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
   const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
   double s = 0.0, t = 0.0;
   if (a <= kEpsilon && e <= kEpsilon) {
-    return r.norm();
-  }
-  if (a <= kEpsilon) {
+    // Both are points.
+  } else if (a <= kEpsilon) {
     t = std::clamp(f / e, 0.0, 1.0);
   } else {
     const double c = d1.dot(r);
@@ -40,7 +40,15 @@ double SegmentSegmentDistance(const Eigen::Vector3d& p1, const Eigen::Vector3d& 
       }
     }
   }
-  return ((p1 + s * d1) - (p2 + t * d2)).norm();
+  *c1 = p1 + s * d1;
+  *c2 = p2 + t * d2;
+  return (*c1 - *c2).norm();
+}
+
+double SegmentSegmentDistance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
+                              const Eigen::Vector3d& p2, const Eigen::Vector3d& q2) {
+  Eigen::Vector3d c1, c2;
+  return SegmentSegmentClosestPoints(p1, q1, p2, q2, &c1, &c2);
 }
 
 double CapsuleDistance(const Capsule& a, const Capsule& b) {

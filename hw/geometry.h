@@ -10,6 +10,10 @@ namespace bodyspace::hw {
 // 5.1.9); either segment may be degenerate (a point).
 double SegmentSegmentDistance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
                               const Eigen::Vector3d& p2, const Eigen::Vector3d& q2);
+// The same, with the closest points (c1 on p1-q1, c2 on p2-q2).
+double SegmentSegmentClosestPoints(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
+                                   const Eigen::Vector3d& p2, const Eigen::Vector3d& q2,
+                                   Eigen::Vector3d* c1, Eigen::Vector3d* c2);
 // Surface distance of two capsules; negative when they overlap (by up to the sum of radii).
 double CapsuleDistance(const Capsule& a, const Capsule& b);
 

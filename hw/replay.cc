@@ -4,69 +4,14 @@
 #include <cmath>
 #include <limits>
 
+#include "hw/geometry.h"
 #include "hw/sim_schedule.h"
 #include "io/error.h"
 
 namespace bodyspace::hw {
 namespace {
 
-constexpr double kTimeEpsilon = 1e-9;  // s: grid times closer than this are one time
 const char* const kArmColours[] = {"#1f77b4", "#ff7f0e", "#17becf", "#e377c2", "#8c564b"};
-
-// One arm's keyframes on the executed timeline, linear in joint space between them.
-struct Track {
-  std::vector<double> t;
-  std::vector<Joints> q;
-  std::size_t cursor = 0;
-
-  void Add(double time, const Joints& joints) {
-    if (!t.empty() && time <= t.back() + kTimeEpsilon) return;
-    t.push_back(time);
-    q.push_back(joints);
-  }
-  // Calls come in non-decreasing time.
-  Joints At(double time) {
-    if (time <= t.front()) return q.front();
-    if (time >= t.back()) return q.back();
-    while (cursor + 1 < t.size() && t[cursor + 1] < time) ++cursor;
-    const double span = t[cursor + 1] - t[cursor];
-    const double f = span > 0 ? (time - t[cursor]) / span : 1.0;
-    return q[cursor] + f * (q[cursor + 1] - q[cursor]);
-  }
-};
-
-// Closest points of segments p1-q1 and p2-q2 (Ericson, Real-Time Collision Detection 5.1.9),
-// the same construction as SegmentSegmentDistance, which gives only the distance.
-void ClosestPoints(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
-                   const Eigen::Vector3d& q2, Eigen::Vector3d* c1, Eigen::Vector3d* c2) {
-  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
-  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-  constexpr double kEps = 1e-18;
-  double s = 0.0, t = 0.0;
-  if (a <= kEps && e <= kEps) {
-    s = t = 0.0;
-  } else if (a <= kEps) {
-    t = std::clamp(f / e, 0.0, 1.0);
-  } else {
-    const double c = d1.dot(r);
-    if (e <= kEps) {
-      s = std::clamp(-c / a, 0.0, 1.0);
-    } else {
-      const double b = d1.dot(d2), denom = a * e - b * b;
-      s = denom > kEps ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-      t = (b * s + f) / e;
-      if (t < 0.0) {
-        t = 0.0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-      } else if (t > 1.0) {
-        t = 1.0;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-      }
-    }
-  }
-  *c1 = p1 + s * d1;
-  *c2 = p2 + t * d2;
-}
 
 struct Placed {
   io::ReplaySegment segment;
@@ -81,7 +26,8 @@ std::optional<io::ReplayApproach> Closest(const std::vector<std::vector<Placed>>
       for (const Placed& ca : placed[i]) {
         for (const Placed& cb : placed[j]) {
           Eigen::Vector3d pa, pb;
-          ClosestPoints(ca.segment.a, ca.segment.b, cb.segment.a, cb.segment.b, &pa, &pb);
+          SegmentSegmentClosestPoints(ca.segment.a, ca.segment.b, cb.segment.a, cb.segment.b, &pa,
+                                      &pb);
           const double axis = (pb - pa).norm();
           const double d = axis - ca.segment.radius - cb.segment.radius;
           if (best && d >= best->distance) continue;
@@ -158,7 +104,7 @@ io::ReplayData SampleReplay(const std::vector<Arm>& arms, const Cell& cell, cons
     double time = 0.0;
     int arm = 0, program_arm = 0, step = 0;
   };
-  std::vector<Track> tracks(num_arms);
+  std::vector<JointTrack> tracks(num_arms);
   std::vector<Event> events;
   for (int a = 0; a < num_arms; ++a) {
     const Arm& arm = arms[a];
@@ -176,19 +122,13 @@ io::ReplayData SampleReplay(const std::vector<Arm>& arms, const Cell& cell, cons
       tracks[a].Add(0.0, arm.home());
       continue;
     }
+    tracks[a] = ExecutedTrack(program, schedule, p, time_scale[p]);
     const io::ArmProgram& ap = program.arms[p];
-    tracks[a].Add(0.0, ap.home);
     const auto& executed = schedule.steps[p];
     for (std::size_t k = 0; k < executed.size(); ++k) {
       const io::ProgramStep& s = ap.steps[k];
       const ExecutedStep& ex = executed[k];
-      if (s.type == io::StepType::kMove) {
-        for (std::size_t i = 0; i < s.trajectory.t.size(); ++i) {
-          tracks[a].Add(ex.start + time_scale[p] * (s.trajectory.t[i] - s.t_start),
-                        s.trajectory.q[i]);
-        }
-        continue;
-      }
+      if (s.type == io::StepType::kMove) continue;
       io::ReplayEvent e;
       e.arm = a;
       e.type = io::StepTypeName(s.type);
@@ -209,7 +149,7 @@ io::ReplayData SampleReplay(const std::vector<Arm>& arms, const Cell& cell, cons
 
   // The simulator's grid (every keyframe and step boundary) plus the page's frame times.
   std::vector<double> grid = {0.0, schedule.makespan};
-  for (const Track& tr : tracks) grid.insert(grid.end(), tr.t.begin(), tr.t.end());
+  for (const JointTrack& tr : tracks) grid.insert(grid.end(), tr.t.begin(), tr.t.end());
   for (const auto& arm_steps : schedule.steps) {
     for (const ExecutedStep& e : arm_steps) {
       grid.push_back(e.start);
@@ -222,14 +162,7 @@ io::ReplayData SampleReplay(const std::vector<Arm>& arms, const Cell& cell, cons
     frame_times.push_back(std::min(k / options.rate, schedule.makespan));
   }
   grid.insert(grid.end(), frame_times.begin(), frame_times.end());
-  std::sort(grid.begin(), grid.end());
-  {
-    std::vector<double> unique;
-    for (double t : grid) {
-      if (unique.empty() || t > unique.back() + kTimeEpsilon) unique.push_back(t);
-    }
-    grid.swap(unique);
-  }
+  SortUniqueTimes(&grid);
 
   World world(scene, cell.catalogue(), cell.tray(), num_arms, options.world);
   // The fixed solids; parts at rest get a span per place they rest at.
@@ -262,7 +195,7 @@ io::ReplayData SampleReplay(const std::vector<Arm>& arms, const Cell& cell, cons
   RobotModel::Frames frames;
   std::size_t next_event = 0, next_frame = 0;
   for (const double t : grid) {
-    while (next_event < events.size() && events[next_event].time <= t + kTimeEpsilon) {
+    while (next_event < events.size() && events[next_event].time <= t + kScheduleTimeEpsilon) {
       const Event& ev = events[next_event++];
       const io::ProgramStep& s = program.arms[ev.program_arm].steps[ev.step];
       const Arm& arm = arms[ev.arm];
@@ -304,8 +237,9 @@ io::ReplayData SampleReplay(const std::vector<Arm>& arms, const Cell& cell, cons
       data.min_approach = approach;
       data.min_approach->time = t;
     }
-    if (next_frame < frame_times.size() && t >= frame_times[next_frame] - kTimeEpsilon) {
-      while (next_frame < frame_times.size() && t >= frame_times[next_frame] - kTimeEpsilon) {
+    if (next_frame < frame_times.size() && t >= frame_times[next_frame] - kScheduleTimeEpsilon) {
+      while (next_frame < frame_times.size() &&
+             t >= frame_times[next_frame] - kScheduleTimeEpsilon) {
         ++next_frame;
       }
       io::ReplayFrame f;

@@ -23,8 +23,7 @@ using io::StepType;
 using io::ViolationKind;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-// Grid times closer than this are one time (s).
-constexpr double kTimeEpsilon = 1e-9;
+constexpr double kTimeEpsilon = kScheduleTimeEpsilon;
 
 std::string Fixed(double v, int decimals) {
   std::ostringstream s;
@@ -39,32 +38,10 @@ std::string At(double t) { return "t = " + Secs(t); }
 // "4.2 mm apart" / "overlapping by 3.0 mm"
 std::string Apart(double d) { return d >= 0 ? Mm(d) + " apart" : "overlapping by " + Mm(-d); }
 
-// One arm's motion over the whole program: keyframes, linear in joint space between them,
-// held before the first and after the last.
-struct Track {
+// One arm's motion over the whole program, with the cell arm and the program arm it is.
+struct Track : JointTrack {
   const Arm* arm = nullptr;
   int program_arm = -1;  // index into program.arms, -1 when the cell arm has no program
-  std::vector<double> t;
-  std::vector<Joints> q;
-  std::size_t cursor = 0;
-
-  void Add(double time, const Joints& joints) {
-    if (!t.empty() && time <= t.back() + kTimeEpsilon) {
-      // The same instant (a move starting where the previous ended): keep the first sample.
-      return;
-    }
-    t.push_back(time);
-    q.push_back(joints);
-  }
-  // Configuration at `time`; calls must come in non-decreasing time.
-  Joints At(double time) {
-    if (time <= t.front()) return q.front();
-    if (time >= t.back()) return q.back();
-    while (cursor + 1 < t.size() && t[cursor + 1] < time) ++cursor;
-    const double span = t[cursor + 1] - t[cursor];
-    const double f = span > 0 ? (time - t[cursor]) / span : 1.0;
-    return q[cursor] + f * (q[cursor + 1] - q[cursor]);
-  }
 };
 
 // A capsule of an arm placed in the world, with what it belongs to.
@@ -416,17 +393,13 @@ SimulationSummary Simulate(const Cell& cell, const io::Scene& scene, const io::P
       tr.Add(0.0, tr.arm->home());
       continue;
     }
+    static_cast<JointTrack&>(tr) =
+        ExecutedTrack(program, schedule, tr.program_arm, time_scale[tr.program_arm]);
     const io::ArmProgram& ap = program.arms[tr.program_arm];
-    tr.Add(0.0, ap.home);
     const auto& executed = schedule.steps[tr.program_arm];
     for (std::size_t k = 0; k < executed.size(); ++k) {
-      const io::ProgramStep& s = ap.steps[k];
-      const double scale = time_scale[tr.program_arm];
-      if (s.type == StepType::kMove) {
-        for (std::size_t i = 0; i < s.trajectory.t.size(); ++i) {
-          tr.Add(executed[k].start + scale * (s.trajectory.t[i] - s.t_start), s.trajectory.q[i]);
-        }
-      } else if (s.type == StepType::kGrasp || s.type == StepType::kRelease) {
+      const StepType type = ap.steps[k].type;
+      if (type == StepType::kGrasp || type == StepType::kRelease) {
         events.push_back({executed[k].start, a, static_cast<int>(k)});
       }
     }
@@ -530,15 +503,7 @@ SimulationSummary Simulate(const Cell& cell, const io::Scene& scene, const io::P
       grid.push_back(e.end);
     }
   }
-  std::sort(grid.begin(), grid.end());
-  {
-    std::vector<double> unique;
-    unique.reserve(grid.size());
-    for (double t : grid) {
-      if (unique.empty() || t > unique.back() + kTimeEpsilon) unique.push_back(t);
-    }
-    grid.swap(unique);
-  }
+  SortUniqueTimes(&grid);
   // Refine where an arm moves more than max_joint_step between grid points (a program sampled
   // at 1 deg needs nothing here unless options ask for finer steps).
   {

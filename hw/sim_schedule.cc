@@ -118,4 +118,46 @@ ExecutedSchedule ExecuteSchedule(const io::Program& program,
   return s;
 }
 
+void JointTrack::Add(double time, const Joints& joints) {
+  if (!t.empty() && time <= t.back() + kScheduleTimeEpsilon) return;
+  t.push_back(time);
+  q.push_back(joints);
+}
+
+Joints JointTrack::At(double time) {
+  if (time <= t.front()) return q.front();
+  if (time >= t.back()) return q.back();
+  while (cursor + 1 < t.size() && t[cursor + 1] < time) ++cursor;
+  const double span = t[cursor + 1] - t[cursor];
+  const double f = span > 0 ? (time - t[cursor]) / span : 1.0;
+  return q[cursor] + f * (q[cursor + 1] - q[cursor]);
+}
+
+JointTrack ExecutedTrack(const io::Program& program, const ExecutedSchedule& schedule, int arm,
+                         double time_scale) {
+  JointTrack track;
+  const io::ArmProgram& ap = program.arms[arm];
+  track.Add(0.0, ap.home);
+  const std::vector<ExecutedStep>& executed = schedule.steps[arm];
+  for (std::size_t k = 0; k < executed.size(); ++k) {
+    const io::ProgramStep& s = ap.steps[k];
+    if (s.type != io::StepType::kMove) continue;
+    for (std::size_t i = 0; i < s.trajectory.t.size(); ++i) {
+      track.Add(executed[k].start + time_scale * (s.trajectory.t[i] - s.t_start),
+                s.trajectory.q[i]);
+    }
+  }
+  return track;
+}
+
+void SortUniqueTimes(std::vector<double>* times) {
+  std::sort(times->begin(), times->end());
+  std::vector<double> unique;
+  unique.reserve(times->size());
+  for (double t : *times) {
+    if (unique.empty() || t > unique.back() + kScheduleTimeEpsilon) unique.push_back(t);
+  }
+  times->swap(unique);
+}
+
 }  // namespace bodyspace::hw

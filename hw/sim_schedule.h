@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "hw/robot_model.h"
 #include "io/program.h"
 
 namespace bodyspace::hw {
@@ -41,5 +42,30 @@ struct ExecutedSchedule {
 // slower controller), which a program must survive without relying on the planned timing.
 ExecutedSchedule ExecuteSchedule(const io::Program& program,
                                  const std::vector<double>& time_scale = {});
+
+// An arm's motion on the executed timeline: keyframes, linear in joint space between them, held
+// before the first and after the last (what the simulator checks and the replay draws).
+struct JointTrack {
+  std::vector<double> t;
+  std::vector<Joints> q;
+  std::size_t cursor = 0;
+
+  // A keyframe; one at the same instant as the last (a move starting where the previous ended)
+  // is dropped, the first kept.
+  void Add(double time, const Joints& joints);
+  // Configuration at `time`; calls must come in non-decreasing time (the cursor only advances).
+  Joints At(double time);
+};
+
+// Grid times closer than this are one time (s).
+inline constexpr double kScheduleTimeEpsilon = 1e-9;
+
+// The keyframes of program arm `arm`'s moves at their executed times (a move's trajectory
+// stretched by `time_scale`), from its home at 0.
+JointTrack ExecutedTrack(const io::Program& program, const ExecutedSchedule& schedule, int arm,
+                         double time_scale = 1.0);
+
+// Sorts `times` and keeps one of every run closer than kScheduleTimeEpsilon.
+void SortUniqueTimes(std::vector<double>* times);
 
 }  // namespace bodyspace::hw
