@@ -174,7 +174,6 @@ struct AssignmentReport {
   bool kept_lookahead = false;  // its plan was the better one
   // PlanAndVerify: the reward field's program, verified too, was the better one.
   bool field_verified_better = false;
-  int field_completed = 0;          // stands the reward field's plan completes
   double field_makespan = 0.0;      // s, the reward field's plan
   double lookahead_makespan = 0.0;  // s, the best plan following a look-ahead schedule
   double model_start = 0.0;         // s, the best start of the search on the model

@@ -274,9 +274,10 @@ class Session {
     return result;
   }
 
-  // The look-ahead's model of what is left to do (plan/cycle_schedule.h), from the same reaches
-  // the cycles are planned from. `part_of` / `hole_of` map the model's slots to the session's.
-  CycleModel BuildCycleModel(std::vector<int>* part_of, std::vector<int>* hole_of) {
+  // The look-ahead's model of what is left to do (plan/cycle_schedule.h), estimated from the same
+  // reaches the cycles are planned from; Calibrate puts in what was planned since. `part_of` /
+  // `hole_of` map the model's slots to the session's.
+  CycleModel EstimateCycleModel(std::vector<int>* part_of, std::vector<int>* hole_of) {
     CycleModel m;
     const int n = space_.num_arms();
     m.num_arms = n;
@@ -360,9 +361,7 @@ class Session {
               time({g.above.q, to}), footprint({hw::Joints(0.5 * (g.above.q + to))}), {}};
         }
       }
-      Calibrate(a, &m);
     }
-    m.Bound();
     return m;
   }
 
@@ -370,6 +369,10 @@ class Session {
   // estimates; the other estimates are scaled by the median ratio of planned to estimated over
   // the arm's phases of the same kind. The estimates time straight joint lines and the reaches'
   // raw descents; the planned cycles add via points, straightened descents and turned jaws.
+  void Calibrate(CycleModel* m) const {
+    for (int a = 0; a < space_.num_arms(); ++a) Calibrate(a, m);
+    m->Bound();
+  }
   void Calibrate(int a, CycleModel* m) const {
     const std::string arm = Name(a) + ":";
     std::vector<std::pair<CycleModel::Phase*, std::string>> kinds[CycleModel::kPhases];
@@ -1535,19 +1538,23 @@ PlanResult EventDrivenPlanner::Solve(const AssemblyProblem& problem) {
   if (options_.assignment != AssemblyPlannerOptions::Assignment::kLookAhead) return by_field;
   AssignmentReport report;
   report.looked_ahead = true;
-  report.field_completed = by_field.completed;
   report.field_makespan = by_field.makespan;
   double planning = by_field.planning_time;
   int reaches_made = by_field.reaches;
   PlanResult best = std::move(by_field);
   // Each round's cycles are planned, and so measured: the next round's model knows them.
   std::vector<CycleSchedule> tried;
+  // Every round's session starts from the same layout and shares the reaches, so the estimates
+  // are made once; each round's model is them with the phases planned so far put in.
+  std::optional<CycleModel> estimates;
+  std::vector<int> part_of, hole_of;
   for (int round = 0; round < options_.lookahead_rounds; ++round) {
     const auto round_start = Clock::now();
     Session ahead(space_, options_, problem, &reaches, &measured);
-    std::vector<int> part_of, hole_of;
-    const CycleModel model = ahead.BuildCycleModel(&part_of, &hole_of);
-    if (static_cast<int>(model.parts.size()) > options_.lookahead_max_parts) break;
+    if (!estimates) estimates = ahead.EstimateCycleModel(&part_of, &hole_of);
+    if (static_cast<int>(estimates->parts.size()) > options_.lookahead_max_parts) break;
+    CycleModel model = *estimates;
+    ahead.Calibrate(&model);
     LookAheadResult searched =
         ImproveSchedule(model, {ScheduleOf(best, model)}, options_.lookahead);
     if (round == 0) report.model_start = searched.start.makespan;
