@@ -51,7 +51,8 @@ CalibrationSummary RunCalibrateStage(const CalibrateStageOptions& options) {
   writer.AddInput("cell", cell_path);
   const CalibrationSummary summary = CalibrateArm(described, log, options.calibration);
   io::WriteFileAtomic(writer.PathFor("calibrated.urdf"),
-                      CalibratedUrdf(described.description.urdf, summary.deviation));
+                      CalibratedUrdf(described.description.urdf, summary.deviation,
+                                     {cell.description().packages, described.description.tool}));
   // The residual as a babbling log, for `train-body --log DIR/residual.csv` (the correction).
   const Arm calibrated = ApplyDeviation(described, summary.deviation);
   io::WriteBabbleLog(writer.PathFor("residual.csv").string(), ResidualLog(calibrated, log));

@@ -89,7 +89,7 @@ Cell Cell::FromDescription(io::CellDescription description) {
     Require(cell.ArmIndex(d.name) < 0, source, "two arms are called '" + d.name + "'");
     Arm arm;
     arm.description = d;
-    arm.model = RobotModel::FromUrdfFile(d.urdf);
+    arm.model = RobotModel::FromUrdfFile(d.urdf, {cell.description_.packages, d.tool});
     arm.world_from_base = d.WorldFromBase();
     arm.tray = cell.description_.tray;
     CheckArm(arm, source);

@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
                        "tray configurations the error report is measured on")
             ->capture_default_str();
         app.add_flag("--overwrite", o.overwrite, "replace an existing cell file");
+        app.add_option("--figures", o.figures_dir,
+                       "draw each arm's collision meshes with their fitted capsules here");
         return [&]() {
           o.perturb_options.profile = hw::DeviationProfileFromString(profile);
           o.perturb_options.compliance = !no_compliance;

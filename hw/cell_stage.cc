@@ -1,8 +1,10 @@
 #include "hw/cell_stage.h"
 
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 
+#include "hw/collision_figures.h"
 #include "io/atomic_file.h"
 #include "io/cell.h"
 #include "io/error.h"
@@ -69,6 +71,12 @@ CellStageSummary RunCellStage(const CellStageOptions& options) {
         TrayWorkspaceConfigurations(described, options.report_samples, 4242);
     CellArmReport r;
     r.arm = described.name();
+    r.mesh_fits = described.model.mesh_fits();
+    if (!options.figures_dir.empty()) {
+      fs::create_directories(options.figures_dir);
+      const std::string png = (fs::path(options.figures_dir) / (r.arm + "_collision.png")).string();
+      if (DrawMeshCapsuleFits(described.model, png)) r.collision_figure = png;
+    }
     const auto& d = description.arms[i].deviation;
     r.profile = d ? d->profile : "none";
     r.tcp = CompareTcp(described, built, qs);
@@ -107,6 +115,20 @@ std::string CellStageSummary::FullReport() const {
       << Millimetres(a.tcp.max) << " mm\n"
       << "    without joint compliance: RMS " << Millimetres(a.rigid.rms) << " mm, max "
       << Millimetres(a.rigid.max) << " mm\n";
+    if (!a.mesh_fits.empty()) {
+      s << "    collision meshes fitted to capsules (volume over the mesh's):\n";
+      for (const MeshCapsuleFit& f : a.mesh_fits) {
+        char line[256];
+        std::snprintf(
+            line, sizeof(line), "      %-16s %-18s %5d vertices  r %5.1f mm  length %6.1f mm  %s\n",
+            f.link.c_str(), f.name.c_str(), f.vertices, f.radius * 1e3, f.length * 1e3,
+            f.mesh_volume > 0
+                ? (std::to_string(f.capsule_volume / f.mesh_volume).substr(0, 4) + "x").c_str()
+                : "open mesh");
+        s << line;
+      }
+    }
+    if (!a.collision_figure.empty()) s << "    drawn: " << a.collision_figure << "\n";
   }
   if (!written.empty()) s << "wrote " << written << "\n";
   return s.str();

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "hw/arm_perturbation.h"
+#include "hw/robot_model.h"
 
 namespace bodyspace::hw {
 
@@ -16,15 +17,20 @@ struct CellStageOptions {
   PerturbOptions perturb_options;
   bool overwrite = false;
   int report_samples = 1000;  // workspace configurations of the report
+  // Where to draw each arm's collision meshes with their fitted capsules (<arm>_collision.png);
+  // empty: no figures.
+  std::string figures_dir;
 
   bool IsValid(std::string* error) const;
 };
 
 struct CellArmReport {
   std::string arm;
-  std::string profile;  // "none" when the arm is its description
-  TcpErrorStats tcp;    // as built against described, over the tray workspace
-  TcpErrorStats rigid;  // the same without joint compliance
+  std::vector<MeshCapsuleFit> mesh_fits;  // how the description's meshes became capsules
+  std::string collision_figure;           // the drawing of them, if written
+  std::string profile;                    // "none" when the arm is its description
+  TcpErrorStats tcp;                      // as built against described, over the tray workspace
+  TcpErrorStats rigid;                    // the same without joint compliance
 };
 
 struct CellStageSummary {

@@ -274,10 +274,65 @@ io::BabbleLog ResidualLog(const Arm& calibrated, const io::BabbleLog& log) {
   return r;
 }
 
-std::string CalibratedUrdf(const std::string& urdf_path, const io::ArmDeviation& deviation) {
+namespace {
+
+// The cell file's tool as URDF links: `bodyspace_tool` (its shapes) and `tcp` below it, both
+// fixed to the mount. The mount joint is `bodyspace_tool`'s, where the tool error then goes.
+template <typename ToPose>
+void AddTool(const io::ToolDescription& tool, urdf::ModelInterface* model, const ToPose& to_pose) {
+  const auto add_link = [&](const std::string& name, const std::string& parent,
+                            const Eigen::Isometry3d& origin) {
+    auto link = std::make_shared<urdf::Link>();
+    link->name = name;
+    auto joint = std::make_shared<urdf::Joint>();
+    joint->name = parent + "-" + name;
+    joint->type = urdf::Joint::FIXED;
+    joint->parent_link_name = parent;
+    joint->child_link_name = name;
+    joint->parent_to_joint_origin_transform = to_pose(origin);
+    link->parent_joint = joint;
+    const urdf::LinkSharedPtr parent_link = model->links_.at(parent);
+    link->setParent(parent_link);
+    parent_link->child_links.push_back(link);
+    parent_link->child_joints.push_back(joint);
+    model->links_[name] = link;
+    model->joints_[joint->name] = joint;
+    return link;
+  };
+  const urdf::LinkSharedPtr body =
+      add_link("bodyspace_tool", tool.mount, Eigen::Isometry3d::Identity());
+  for (const io::ToolShape& shape : tool.collision) {
+    auto collision = std::make_shared<urdf::Collision>();
+    collision->name = shape.name;
+    collision->origin = to_pose(shape.Origin());
+    if (shape.kind == io::ToolShape::Kind::kBox) {
+      auto box = std::make_shared<urdf::Box>();
+      box->dim = urdf::Vector3(shape.size.x(), shape.size.y(), shape.size.z());
+      collision->geometry = box;
+    } else if (shape.kind == io::ToolShape::Kind::kCylinder) {
+      auto cylinder = std::make_shared<urdf::Cylinder>();
+      cylinder->radius = shape.radius;
+      cylinder->length = shape.length;
+      collision->geometry = cylinder;
+    } else {
+      auto sphere = std::make_shared<urdf::Sphere>();
+      sphere->radius = shape.radius;
+      collision->geometry = sphere;
+    }
+    body->collision_array.push_back(collision);
+  }
+  if (!body->collision_array.empty()) body->collision = body->collision_array.front();
+  add_link("tcp", "bodyspace_tool", tool.MountFromTcp());
+}
+
+}  // namespace
+
+std::string CalibratedUrdf(const std::string& urdf_path, const io::ArmDeviation& deviation,
+                           const RobotLoadOptions& options) {
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(io::ReadFile(urdf_path));
   Require(model != nullptr, urdf_path, "not a valid URDF");
-  const RobotModel nominal = RobotModel::FromUrdfFile(urdf_path);  // the checks of a chain
+  // The checks of a chain.
+  const RobotModel nominal = RobotModel::FromUrdfFile(urdf_path, options);
   auto to_iso = [](const urdf::Pose& p) {
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
     t.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z)
@@ -302,9 +357,12 @@ std::string CalibratedUrdf(const std::string& urdf_path, const io::ArmDeviation&
     if (i == 0) origin = deviation.base.Transform() * origin;
     joint->parent_to_joint_origin_transform = to_pose(origin);
   }
+  if (options.tool) AddTool(*options.tool, model.get(), to_pose);
   // The tool error moves everything the flange carries: it goes into the first joint below the
   // flange on the way to the tcp (the gripper's mount in the reference URDFs).
-  const std::string flange = model->getLink("tool0") ? "tool0" : "flange";
+  const std::string flange = options.tool              ? options.tool->mount
+                             : model->getLink("tool0") ? "tool0"
+                                                       : "flange";
   urdf::LinkConstSharedPtr link = model->getLink("tcp");
   urdf::JointSharedPtr mount;
   while (link && link->parent_joint) {

@@ -70,8 +70,11 @@ io::BabbleLog ResidualLog(const Arm& calibrated, const io::BabbleLog& log);
 // The description `urdf_path` with `deviation`'s geometric part folded in: zero offsets and
 // joint origin errors into the revolute joints' origins, the base error into the first joint's
 // origin (the base link stays where the cell puts it), the tool error into the origin of the
-// first joint below the flange on the way to the tcp (the gripper's mount). Written through
-// urdfdom's exporter.
-std::string CalibratedUrdf(const std::string& urdf_path, const io::ArmDeviation& deviation);
+// first joint below the flange on the way to the tcp (the gripper's mount). A tool the cell
+// file declares (options.tool) is written into the URDF, mounted with the tool error, as a
+// `bodyspace_tool` link with its shapes and a `tcp` link, so that the calibrated description
+// stands on its own. Written through urdfdom's exporter.
+std::string CalibratedUrdf(const std::string& urdf_path, const io::ArmDeviation& deviation,
+                           const RobotLoadOptions& options = {});
 
 }  // namespace bodyspace::hw

@@ -3,11 +3,13 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "io/arm_deviation.h"
+#include "io/tool.h"
 
 namespace bodyspace::hw {
 
@@ -23,6 +25,31 @@ struct LinkCapsule {
   std::string name;  // the URDF collision's name, e.g. "forearm", "gripper_palm"
 };
 
+// How a collision mesh of the description became its capsule: what `bodyspace cell` reports and
+// draws, so that an integrator sees how much a fitted link over-approximates the real one.
+struct MeshCapsuleFit {
+  std::string link;  // URDF link name
+  std::string name;  // the capsule's name (LinkCapsule::name)
+  std::string mesh;  // resolved mesh file
+  int capsule = 0;   // index into RobotModel::capsules()
+  int vertices = 0;
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  Eigen::Isometry3d frame_from_mesh = Eigen::Isometry3d::Identity();  // the capsule's frame
+  double radius = 0.0;                                                // m
+  double length = 0.0;                                                // m, of the segment
+  double capsule_volume = 0.0;                                        // m^3
+  double mesh_volume = 0.0;  // m^3, enclosed by the mesh (0 for an open mesh)
+};
+
+// What loading a description needs beyond its URDF text.
+struct RobotLoadOptions {
+  // package:// resolution (package name -> directory); then ROS_PACKAGE_PATH.
+  std::map<std::string, std::string> packages;
+  // The tool when the cell file declares it (the description then ends at tool.mount and has
+  // no `tcp` link); absent: the URDF's own chain to its `tcp` link.
+  std::optional<io::ToolDescription> tool;
+};
+
 // A capsule placed in some frame (world or base).
 struct Capsule {
   Eigen::Vector3d a = Eigen::Vector3d::Zero();
@@ -34,11 +61,13 @@ struct Capsule {
 // frames are relative to the robot's base_link. This is the ground truth the simulator and
 // reachability judge with; the learnt models never come here.
 //
-// The URDF must hold one chain from its root link through exactly six revolute joints to a
-// link called `tcp`, with a link called `tool0` (preferred) or `flange` between the sixth joint
-// and the tcp; all other joints on the chain are fixed and are folded into the origins. The
-// frame called "flange" here is tool0's (ROS-Industrial, REP 199): its origin is the flange
-// point and its z axis the gripper's approach axis.
+// The URDF must hold one chain from its root link through exactly six revolute joints to the
+// tool: either a link called `tcp` with a link called `tool0` (preferred) or `flange` between
+// the sixth joint and it (the reference arms, which carry their gripper), or, for a description
+// as its maker ships it, the mount link a cell-declared tool (RobotLoadOptions::tool) sits on.
+// All other joints on the chain are fixed and are folded into the origins. The frame called
+// "flange" here is that link's (tool0 in ROS-Industrial, REP 199): its origin is the flange
+// point. Collision meshes (STL, COLLADA) are fitted to capsules (hw/capsule_fit.h).
 //
 // Forward kinematics multiplies precomputed fixed origins by the joint rotations (specialised
 // for principal axes); the fast paths (ForwardKinematics into a Frames array, EndPointsAt,
@@ -62,9 +91,12 @@ class RobotModel {
   // Parses `urdf_path`; throws Error naming the file on anything unexpected (unreadable file,
   // XML or URDF syntax, a chain without six revolute joints, missing tcp/tool0 frames,
   // missing or disordered limits, unsupported collision geometry).
-  static RobotModel FromUrdfFile(const std::string& urdf_path);
-  // `source` names the text in error messages (usually the file it came from).
-  static RobotModel FromUrdfString(const std::string& xml, const std::string& source);
+  static RobotModel FromUrdfFile(const std::string& urdf_path,
+                                 const RobotLoadOptions& options = {});
+  // `source` names the text in error messages and is the directory relative mesh paths start
+  // from (usually the file it came from).
+  static RobotModel FromUrdfString(const std::string& xml, const std::string& source,
+                                   const RobotLoadOptions& options = {});
 
   // The arm as built: this description with `deviation`'s joint origin errors and zero offsets
   // folded into the joint origins, the tool's mounting error into flange_from_tcp and the
@@ -90,7 +122,10 @@ class RobotModel {
   const Joints& max_velocity() const { return velocity_; }  // rad/s
   // Acceleration limits are not in URDF; velocity / kNominalTimeToMaxVelocity (rad/s^2).
   const Joints& max_acceleration() const { return acceleration_; }
-  double tcp_offset() const { return tcp_offset_; }  // m beyond the flange along its z axis
+  // m from the flange point to the TCP along the approach axis (the TCP frame's z).
+  double tcp_offset() const { return tcp_offset_; }
+  // How each collision mesh became a capsule, in capsule order.
+  const std::vector<MeshCapsuleFit>& mesh_fits() const { return mesh_fits_; }
 
   // base_from_link for every link of link_names(), in that order.
   std::vector<Eigen::Isometry3d> ForwardKinematics(const Joints& q) const;
@@ -206,6 +241,7 @@ class RobotModel {
   double tcp_offset_ = 0.0;
   std::optional<io::JointCompliance> compliance_;
   std::vector<LinkCapsule> capsules_;
+  std::vector<MeshCapsuleFit> mesh_fits_;
   std::array<std::array<bool, kNumFrames>, kNumFrames> adjacent_links_{};
   ReachGeometry reach_;
 };

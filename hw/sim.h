@@ -102,6 +102,12 @@ struct SimulationSummary {
   std::string FullReport() const;
 };
 
+// The judge's gripper rules from the cell file's grippers (io::GripperDescription): the capture
+// range of the narrowest, centring only when every arm's fingers centre, the shortest grasp of
+// the slowest jaws. The world's rules are the cell's, not each arm's: with the one gripper kind
+// of the reference cell they are the same.
+void ApplyCellGrippers(const Cell& cell, SimOptions* options);
+
 // Simulates `program` in `cell` on `scene`. Never throws for a bad program (the summary says
 // what is wrong); the program must have passed io's reader rules (io::ValidateProgram).
 // Thread-safe: the inputs are only read.

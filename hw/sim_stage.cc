@@ -29,6 +29,21 @@ bool SimStageOptions::IsValid(std::string* error) const {
   return sim.IsValid(error);
 }
 
+void ApplyCellGrippers(const Cell& cell, SimOptions* options) {
+  double capture = INFINITY, close = 0.0;
+  bool centring = true;
+  for (const Arm& arm : cell.arms()) {
+    const io::GripperDescription& g = arm.description.gripper;
+    capture = std::min(capture, g.capture_range);
+    close = std::max(close, g.close_time);
+    centring = centring && g.centring;
+  }
+  if (cell.arms().empty()) return;
+  options->world.grasp_position_tolerance = capture;
+  options->world.centring_fingers = centring;
+  options->min_gripper_time = close;
+}
+
 SimulationSummary RunSimStage(const SimStageOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw Error("invalid options: " + error);
@@ -38,6 +53,7 @@ SimulationSummary RunSimStage(const SimStageOptions& options) {
   io::Scene scene = io::ReadScene(options.scene_path, cell.catalogue());
   const io::Program program = io::ReadProgram(options.program_path);
   SimOptions sim = options.sim;
+  ApplyCellGrippers(cell, &sim);
   std::optional<SceneMatch> match;
   if (!options.planned_scene_path.empty()) {
     const io::Scene planned = io::ReadScene(options.planned_scene_path, cell.catalogue());

@@ -107,6 +107,22 @@ CellDescription CellDescriptionFromJson(const json& j, const std::string& source
   cell.name = f.String("name");
   const fs::path base_dir = fs::absolute(fs::path(source)).parent_path();
 
+  if (f.Has("packages")) {
+    const json& packages = f.raw().at("packages");
+    if (!packages.is_object()) f.Fail("packages", "expected an object: package name -> directory");
+    for (const auto& [package, dir] : packages.items()) {
+      if (!dir.is_string() || dir.get<std::string>().empty()) {
+        f.Fail("packages", package + ": expected a directory name");
+      }
+      fs::path path = dir.get<std::string>();
+      if (path.is_relative()) path = base_dir / path;
+      if (!fs::is_directory(path)) {
+        f.Fail("packages", package + ": directory " + path.string() + " does not exist");
+      }
+      cell.packages[package] = fs::weakly_canonical(path).string();
+    }
+  }
+
   const auto arms = f.Array("arms");
   if (arms.empty()) f.Fail("arms", "a cell needs at least one arm");
   std::set<std::string> names;
@@ -139,6 +155,8 @@ CellDescription CellDescriptionFromJson(const json& j, const std::string& source
                joint + " = " + std::to_string(arm.home[i]) + " rad lies outside the working range");
       }
     }
+    if (a.Has("tool")) arm.tool = ToolDescriptionFromJson(a.Child("tool"));
+    if (a.Has("gripper")) arm.gripper = GripperDescriptionFromJson(a.Child("gripper"));
     if (a.Has("deviations")) arm.deviation = ArmDeviationFromJson(a.Child("deviations"));
     cell.arms.push_back(arm);
   }
@@ -245,10 +263,13 @@ json CellDescriptionToJson(const CellDescription& cell) {
                 {"home", VecToJson<6>(a.home)},
                 {"working_range",
                  {{"lower", VecToJson<6>(a.work_lower)}, {"upper", VecToJson<6>(a.work_upper)}}}};
+    if (a.tool) arm["tool"] = ToolDescriptionToJson(*a.tool);
+    arm["gripper"] = GripperDescriptionToJson(a.gripper);
     if (a.deviation) arm["deviations"] = ArmDeviationToJson(*a.deviation);
     if (a.controller_io) arm["controller_io"] = ControllerIoToJson(*a.controller_io);
     j["arms"].push_back(arm);
   }
+  if (!cell.packages.empty()) j["packages"] = cell.packages;
   j["tray"] = {{"min_xy", {cell.tray.min_xy.x(), cell.tray.min_xy.y()}},
                {"max_xy", {cell.tray.max_xy.x(), cell.tray.max_xy.y()}},
                {"max_height", cell.tray.max_height},

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -11,6 +12,7 @@
 #include "io/arm_deviation.h"
 #include "io/catalogue.h"
 #include "io/controller_io.h"
+#include "io/tool.h"
 
 namespace bodyspace::io {
 
@@ -20,6 +22,10 @@ inline constexpr const char* kCellFormat = "bodyspace.cell/1";
 struct ArmDescription {
   std::string name;  // "tx90l"
   std::string urdf;  // absolute path (resolved relative to the cell file)
+  // The tool on the flange when the description ends there (every maker's does); absent: the
+  // URDF itself carries the tool and ends in a link called `tcp` (the reference arms).
+  std::optional<ToolDescription> tool;
+  GripperDescription gripper;  // the jaws (default: the reference cell's PG70)
   Eigen::Vector3d base_position = Eigen::Vector3d::Zero();  // world_from_base translation
   double base_yaw = 0.0;                                    // world_from_base rotation about z
   Eigen::Matrix<double, 6, 1> home = Eigen::Matrix<double, 6, 1>::Zero();
@@ -64,6 +70,9 @@ struct CellDescription {
   std::string name;
   std::string source;  // the cell file's path
   std::vector<ArmDescription> arms;
+  // ROS package name -> its directory (absolute), for the descriptions' package:// meshes;
+  // packages not listed here are looked up on ROS_PACKAGE_PATH.
+  std::map<std::string, std::string> packages;
   TrayDescription tray;
   CameraDescription camera;
   Catalogue catalogue;

@@ -113,6 +113,8 @@ struct AssemblyPlannerOptions {
   OwnOptimumOptions optimum;
   learn::ActivityOptions activity;
   learn::SharedWorkspaceOptions shared;
+  // The hand-over place search; its gripper_width and clearance are replaced by the two arms'
+  // grippers (the wider opening and palm of the cell file's io::GripperDescription).
   learn::EmptyAreaOptions empty_area;
   int max_sub_tasks = 200;  // a bound on the event loop
 

@@ -51,7 +51,7 @@ bool EngineeredCellOptions::IsValid(std::string* error) const {
                 std::to_string(gripper_time));
   }
   if (!(shared_band_width >= 0.0)) return fail("shared_band_width: must be >= 0 m");
-  if (!(handover_clearance >= kFingerOffset + kFingerRadius - 0.007)) {
+  if (!(handover_clearance >= 0.03)) {
     return fail("handover_clearance: must leave room for the fingers (>= 0.03 m), got " +
                 std::to_string(handover_clearance));
   }
@@ -112,7 +112,8 @@ EngineeredCell::EngineeredCell(const hw::Cell& cell, const io::Scene& scene,
         Require(it != options.calibrated_urdfs.end(), "engineered baseline",
                 "no calibrated URDF for arm '" + arm.name() + "' (calibrated kinematics)");
         hw::Arm calibrated = arm;
-        calibrated.model = hw::RobotModel::FromUrdfFile(it->second);
+        calibrated.model =
+            hw::RobotModel::FromUrdfFile(it->second, {cell.description().packages, std::nullopt});
         arms_.push_back(std::move(calibrated));
       }
       break;
@@ -362,7 +363,12 @@ double EngineeredCell::BestJawYaw(const Eigen::Vector3d& p, const io::Scene& sce
       obstacles.discs.push_back({o.position.head<2>(), 0.5 * kind.diameter});
     }
   }
-  return plan::BestJawYaw(p.head<2>(), obstacles);
+  // The part is chosen before its arm: the widest fingers of the cell keep every arm clear.
+  double finger_offset = 0.0;
+  for (const hw::Arm& arm : cell_.arms()) {
+    finger_offset = std::max(finger_offset, arm.description.gripper.finger_offset);
+  }
+  return plan::BestJawYaw(p.head<2>(), obstacles, finger_offset);
 }
 
 double EngineeredCell::J6ForJawYaw(int a, const hw::Joints& q, double yaw) const {

@@ -490,6 +490,7 @@ class Session {
     ReachProblem problem;
     problem.start = from;
     problem.target = target;
+    problem.tcp_offset = space_.arm(a).model.tcp_offset();
     const TcpSensor* sensor = space_.sensor(a);
     ++reaches_;
     if (sensor == nullptr || !straight) {
@@ -787,13 +788,13 @@ class Session {
     // neither the TCP nor the flange; on an arm as built the tool sits a fraction of a
     // millimetre off j6's axis, so turning it swings the TCP on a small circle: the descents
     // are shifted back by joints 1-5 (TurnJ6KeepingTcp), or a 0.5 mm reach becomes a 1 mm miss.
-    const double grasp_j6 = J6ForJawYaw(a, down.q, BestJawYaw(grasp, &part, -1));
+    const double grasp_j6 = J6ForJawYaw(a, down.q, BestJawYaw(a, grasp, &part, -1));
     BlendJ6(&to_grasp.joint_path, grasp_j6);
     TurnJ6KeepingTcp(a, &down.joint_path, grasp_j6, Measured(a, down));
     StraightenVertical(a, &down.joint_path, grasp, 0.0);
     down.q = down.joint_path.back();
     const Eigen::Vector3d at_tcp = MeasuredAt(a, at->q, release_precision.lever);
-    const double release_j6 = J6ForJawYaw(a, at->q, BestJawYaw(target, &part, target_hole));
+    const double release_j6 = J6ForJawYaw(a, at->q, BestJawYaw(a, target, &part, target_hole));
     if (!above->joint_path.empty()) above->joint_path.front() = down.joint_path.back();
     lift->q = down.joint_path.back();
     BlendJ6(&above->joint_path, release_j6);
@@ -831,9 +832,9 @@ class Session {
 
   // The jaw direction (yaw, rad) at `p` that keeps the fingers farthest from the other
   // objects as perceived: parts on the tray (but `part`), parts in holes (claimed ones too) and
-  // stands (but the one of `hole`, which the fingers stay above). Fingers: discs of the PG70
-  // finger radius at +-25 mm along the jaw travel (the cell's gripper model).
-  double BestJawYaw(const Eigen::Vector3d& p, const Part* part, int hole) const {
+  // stands (but the one of `hole`, which the fingers stay above), for arm `a`'s fingers as its
+  // cell file describes its gripper.
+  double BestJawYaw(int a, const Eigen::Vector3d& p, const Part* part, int hole) const {
     JawObstacles obstacles;
     for (const Part& q : parts_) {
       if (&q == part || !q.on_tray) continue;
@@ -852,7 +853,8 @@ class Session {
       const io::ObjectKind& kind = catalogue.Get(o->kind);
       obstacles.boxes.push_back({o->position.head<2>(), o->yaw, kind.length, kind.width});
     }
-    return plan::BestJawYaw(p.head<2>(), obstacles);
+    return plan::BestJawYaw(p.head<2>(), obstacles,
+                            space_.arm(a).description.gripper.finger_offset);
   }
 
   // j6 at `q` for the jaws to open along `yaw` (mod pi: the jaws are symmetric), the smallest
@@ -1198,6 +1200,13 @@ class Session {
       // arm's reach ends).
       const bool by_activity =
           options_.hand_over == AssemblyPlannerOptions::HandOver::kLeastActivity;
+      // The place must let both grippers open and descend: T is the wider opening, the gap the
+      // wider palm (the cell file's grippers).
+      learn::EmptyAreaOptions area_options = options_.empty_area;
+      const io::GripperDescription& giver = space_.arm(a).description.gripper;
+      const io::GripperDescription& taker = space_.arm(b).description.gripper;
+      area_options.gripper_width = std::max(giver.opening, taker.opening);
+      area_options.clearance = std::max(giver.palm_half_width, taker.palm_half_width);
       for (int rule = by_activity ? 0 : 1; rule < 2 && !c; ++rule) {
         const bool least_activity = rule == 0;
         std::vector<char> tried(candidates.size(), 0);
@@ -1213,7 +1222,7 @@ class Session {
               if (!tried[k]) left.push_back(candidates[k]);
             }
             if (left.empty()) break;
-            area = learn::FindEmptyArea(map, left, footprints, options_.empty_area);
+            area = learn::FindEmptyArea(map, left, footprints, area_options);
             if (!area.found()) break;
             for (int k = 0; k < static_cast<int>(candidates.size()); ++k) {
               if (candidates[k] == area.neuron) best = k;
@@ -1231,7 +1240,7 @@ class Session {
             if (best < 0) break;
             tried[best] = 1;
             area = learn::FindEmptyArea(map, std::vector<int>{candidates[best]}, footprints,
-                                        options_.empty_area);
+                                        area_options);
             if (!area.found()) continue;
           }
           io::SceneObject spot;

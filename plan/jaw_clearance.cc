@@ -6,7 +6,7 @@
 
 namespace bodyspace::plan {
 
-double BestJawYaw(const Eigen::Vector2d& p, const JawObstacles& obstacles) {
+double BestJawYaw(const Eigen::Vector2d& p, const JawObstacles& obstacles, double finger_offset) {
   double best_yaw = 0.0, best = -std::numeric_limits<double>::infinity();
   for (int k = 0; k < 12; ++k) {
     const double yaw = k * M_PI / 12;
@@ -15,7 +15,7 @@ double BestJawYaw(const Eigen::Vector2d& p, const JawObstacles& obstacles) {
     // for every yaw, so it does not change which yaw wins).
     double worst = std::numeric_limits<double>::infinity();
     for (double side : {-1.0, 1.0}) {
-      const Eigen::Vector2d f = p + side * kFingerOffset * d;
+      const Eigen::Vector2d f = p + side * finger_offset * d;
       for (const JawObstacles::Disc& disc : obstacles.discs) {
         worst = std::min(worst, (f - disc.centre).norm() - disc.radius);
       }

@@ -5,11 +5,6 @@
 
 namespace bodyspace::plan {
 
-// The cell's PG70 fingers seen from above: discs of this radius (m) centred this far (m) from
-// the TCP along the jaw travel, on either side.
-inline constexpr double kFingerOffset = 0.025;
-inline constexpr double kFingerRadius = 0.012;
-
 // What the fingers must clear around a grasp or release point, seen from above: discs (fuses
 // standing on the tray or in holes) and boxes turned by their yaw about world z (stands).
 struct JawObstacles {
@@ -28,7 +23,9 @@ struct JawObstacles {
 
 // The jaw direction (yaw about world z, rad, in [0, pi): the jaws are symmetric) at `p`, in
 // 15 deg steps, that keeps the fingers farthest from every obstacle; the neural and the
-// engineered planner turn j6 to it. 0 when there are no obstacles.
-double BestJawYaw(const Eigen::Vector2d& p, const JawObstacles& obstacles);
+// engineered planner turn j6 to it. The fingers, seen from above, are centred `finger_offset`
+// (m, io::GripperDescription) from `p` on either side along the jaw direction. 0 when there
+// are no obstacles.
+double BestJawYaw(const Eigen::Vector2d& p, const JawObstacles& obstacles, double finger_offset);
 
 }  // namespace bodyspace::plan

@@ -137,6 +137,7 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
   for (const io::SceneObject& o : scene.objects) detected = detected || o.confidence.has_value();
   // Each detected object's own pose bound, the global margin for those without one.
   for (hw::SimOptions* sim : {&planning.sim, &engineered.sim}) {
+    hw::ApplyCellGrippers(cell, sim);
     SetDetectionMargins(cell.catalogue(), scene, options.detection_margin, sim);
   }
   // Planning reads only what a real cell knows: the arms as built are out of reach until the

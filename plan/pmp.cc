@@ -165,6 +165,10 @@ ReachResult PmpReacher::Reach(const ReachProblem& problem, const TcpSensor* sens
     result.message = "a vertical approach needs a body model that predicts the flange";
     return result;
   }
+  if (vertical && !(problem.tcp_offset > 0.0 && problem.tcp_offset < 2.0)) {
+    result.message = "a vertical approach needs the tool's TCP offset in (0, 2) m";
+    return result;
+  }
   // A start outside the model's domain (a home beside the tray that babbling never visited)
   // is first moved into it by a joint move; the path keeps the true start so that it can be
   // executed from where the arm stands.

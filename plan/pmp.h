@@ -26,25 +26,25 @@ enum class Admittance {
 
 struct PmpOptions {
   Admittance admittance = Admittance::kAdaptive;
-  double k_ext = 1.0;              // extrinsic stiffness of the TCP field (relative units)
-  double k_flange = 1.0;           // stiffness of the field that holds the flange above the TCP
-  double constant_admittance = 4.0;  // rad / (m * unit stiffness) per step, kConstant only
-  double damping = 1e-4;           // lambda of kAdaptive, relative to trace(J^T K J) / 6
+  double k_ext = 1.0;                  // extrinsic stiffness of the TCP field (relative units)
+  double k_flange = 1.0;               // stiffness of the field that holds the flange above the TCP
+  double constant_admittance = 4.0;    // rad / (m * unit stiffness) per step, kConstant only
+  double damping = 1e-4;               // lambda of kAdaptive, relative to trace(J^T K J) / 6
   double wrist_rest_stiffness = 0.02;  // pull of j4 and j6 towards their rest angles (rad/step)
   Joints rest = Joints::Zero();        // rest angles of the wrist field (j4, j6 used)
   // Time-base generator: the virtual target runs from the start to the goal along a
   // minimum-jerk profile xi(z) = 6z^5 - 15z^4 + 10z^3 in this many steps (the joint path).
   int tbg_steps = 40;
-  int max_settle_steps = 60;      // further relaxation on the goal after the TBG ends
-  double converged = 2e-5;        // m: model-predicted miss at which relaxation stops early
-  double max_joint_step = 0.05;   // rad: largest joint change per step (keeps Euler stable)
+  int max_settle_steps = 60;     // further relaxation on the goal after the TBG ends
+  double converged = 2e-5;       // m: model-predicted miss at which relaxation stops early
+  double max_joint_step = 0.05;  // rad: largest joint change per step (keeps Euler stable)
   // Closed loop: corrections of the virtual target from measured tool positions.
   int max_feedback_rounds = 6;
   double feedback_tolerance = 1e-4;  // m: stop correcting below this measured miss
   // Verdicts (judged on measurements when a sensor is given, else on the model).
-  double reach_tolerance = 1e-3;              // m
+  double reach_tolerance = 1e-3;               // m
   double axis_tolerance = 2.0 * M_PI / 180.0;  // rad, gripper axis from vertical
-  double open_loop_tolerance = 5e-3;          // m, the model's own miss without a sensor
+  double open_loop_tolerance = 5e-3;           // m, the model's own miss without a sensor
 
   bool IsValid(std::string* error) const;
 };
@@ -55,7 +55,9 @@ struct ReachProblem {
   Joints start = Joints::Zero();
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
   bool vertical = true;
-  double tcp_offset = 0.220;  // m from the flange to the TCP along the gripper axis
+  // m from the flange to the TCP along the gripper axis: the described tool's
+  // (hw::RobotModel::tcp_offset), which the caller states; 0 is refused when `vertical`.
+  double tcp_offset = 0.0;
 };
 
 enum class ReachStatus { kReached, kUnreachable, kInvalid };
@@ -64,11 +66,11 @@ const char* ToString(ReachStatus status);
 struct ReachResult {
   ReachStatus status = ReachStatus::kInvalid;
   std::string message;
-  Joints q = Joints::Zero();           // final configuration
-  std::vector<Joints> joint_path;      // start ... final, one entry per relaxation step kept
-  std::vector<Eigen::Vector3d> tcp_path;  // the model's predicted TCP along joint_path
-  double predicted_miss = 0.0;         // m, |target - model TCP| at the end (open loop)
-  double predicted_axis_error = 0.0;   // rad, model's gripper axis from vertical
+  Joints q = Joints::Zero();                  // final configuration
+  std::vector<Joints> joint_path;             // start ... final, one entry per relaxation step kept
+  std::vector<Eigen::Vector3d> tcp_path;      // the model's predicted TCP along joint_path
+  double predicted_miss = 0.0;                // m, |target - model TCP| at the end (open loop)
+  double predicted_axis_error = 0.0;          // rad, model's gripper axis from vertical
   std::optional<double> measured_miss;        // m, closed loop
   std::optional<double> measured_axis_error;  // rad
   int steps = 0;

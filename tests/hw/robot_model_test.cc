@@ -446,11 +446,17 @@ TEST_F(BrokenUrdfTest, MissingTcpOrFlange) {
               HasSubstr("no_flange: no 'flange' link"));
 }
 
-TEST_F(BrokenUrdfTest, MeshCollisionIsRejected) {
+TEST_F(BrokenUrdfTest, UnresolvableMeshIsNamed) {
   const std::string path =
       Write("mesh.urdf", Replace(good_, "<cylinder radius=\"0.07\" length=\"0.3\"/>",
                                  "<mesh filename=\"package://x/forearm.stl\"/>"));
-  EXPECT_THAT(ErrorLoading(path), HasSubstr("collision 'forearm' is a mesh"));
+  const std::string message = ErrorLoading(path);
+  EXPECT_THAT(message, HasSubstr(path + ": mesh 'package://x/forearm.stl': package 'x'"));
+  EXPECT_EQ(message.find('\n'), std::string::npos);
+  const std::string missing =
+      Write("missing_mesh.urdf", Replace(good_, "<cylinder radius=\"0.07\" length=\"0.3\"/>",
+                                         "<mesh filename=\"forearm.stl\"/>"));
+  EXPECT_THAT(ErrorLoading(missing), HasSubstr("forearm.stl, which does not exist"));
 }
 
 }  // namespace

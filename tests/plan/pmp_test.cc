@@ -67,6 +67,7 @@ TEST(Pmp, ClosedLoopReachesFixedTargetsWithinAMillimetre) {
   for (const auto& target : ReachableTargets(25)) {
     ReachProblem p;
     p.start = arm.description.home;
+    p.tcp_offset = arm.model.tcp_offset();
     p.target = target;
     const ReachResult r = reacher.Reach(p, &sensor);
     ASSERT_TRUE(r.IsReached()) << target.transpose() << ": " << r.BriefReport();
@@ -87,6 +88,7 @@ TEST(Pmp, OpenLoopIsOnlyAsGoodAsTheModel) {
   PmpReacher reacher = MakeReacher();
   ReachProblem p;
   p.start = arm.description.home;
+  p.tcp_offset = arm.model.tcp_offset();
   p.target = ReachableTargets(1)[0];
   const ReachResult r = reacher.Reach(p);
   EXPECT_FALSE(r.measured_miss.has_value());
@@ -103,6 +105,7 @@ TEST(Pmp, UnreachableTargetEndsAtTheNearestPointAndSaysHowFar) {
   PmpReacher reacher = MakeReacher();
   ReachProblem p;
   p.start = arm.description.home;
+  p.tcp_offset = arm.model.tcp_offset();
   p.target = Eigen::Vector3d(1.4, 0.3, 0.05);  // 2 m from the base
   const ReachResult r = reacher.Reach(p, &sensor);
   EXPECT_EQ(r.status, ReachStatus::kUnreachable);
@@ -117,6 +120,7 @@ TEST(Pmp, PathIsSmoothFromStartToGoal) {
   PmpReacher reacher = MakeReacher();
   ReachProblem p;
   p.start = arm.description.home;
+  p.tcp_offset = arm.model.tcp_offset();
   p.target = ReachableTargets(2)[1];
   const ReachResult r = reacher.Reach(p);
   ASSERT_GE(r.joint_path.size(), 10u);
