@@ -63,10 +63,11 @@ bool DrawMeshCapsuleFits(const RobotModel& model, const std::string& png_path) {
     std::vector<cv::Mat> panels;
     for (int view = 0; view < 2; ++view) {
       io::FigureOptions o;
-      o.width = 520;
-      o.height = 360;
-      o.title = view == 0 ? std::string(title) : "end-on";
-      o.x_label = view == 0 ? "along the axis (m)" : "across (m)";
+      // Square panels with equal spans on both axes keep the capsule's true shape.
+      o.width = 440;
+      o.height = 440;
+      o.title = view == 0 ? fit.name : std::string(title);
+      o.x_label = view == 0 ? "along the axis (m)" : "across, end-on (m)";
       io::Figure f(o);
       const double span = std::max(length + 2 * r, 2 * r) * 0.6 + 0.01;
       if (view == 0) {

@@ -196,9 +196,18 @@ std::vector<int> IdentifiableParameters(const Arm& described, const io::BabbleLo
   r.Jacobian(Eigen::VectorXd::Zero(kCalibrationParameters), &j);
   // Unit columns: metres and radians then weigh alike, and a parameter the data does not see
   // at all (a zero column) is dropped first.
+  // A column that rounding alone makes non-zero (a joint's zero offset when every tracked point
+  // lies on that joint's axis, as j6 with a TCP on the tool axis of an arm whose flange frame is
+  // turned off link_6's) moves no point by a micrometre per unit: it counts as zero, else the
+  // normalisation would make it look identifiable and the fit would wander along it freely.
+  const double floor = 1e-6 * std::sqrt(static_cast<double>(j.rows()));
   for (int k = 0; k < j.cols(); ++k) {
     const double n = j.col(k).norm();
-    if (n > 0.0) j.col(k) /= n;
+    if (n > floor) {
+      j.col(k) /= n;
+    } else {
+      j.col(k).setZero();
+    }
   }
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(j);
   const Eigen::MatrixXd& packed = qr.matrixQR();

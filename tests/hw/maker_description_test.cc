@@ -2,9 +2,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <cstdio>
-#include <random>
-
 #include "hw/cell.h"
 #include "hw/mesh_import.h"
 #include "io/cell.h"
@@ -168,49 +165,6 @@ TEST(MakerDescription, TheMixedCellLoadsBothMakersWithTheirTools) {
     EXPECT_TRUE(arm.description.tool.has_value());
     EXPECT_DOUBLE_EQ(arm.description.gripper.opening, 0.069);
     EXPECT_GE(arm.model.mesh_fits().size(), 7u);
-  }
-}
-
-TEST(MakerDescription, Explore) {
-  const Cell cell = Cell::Load(MixedCellPath());
-  for (const Arm& arm : cell.arms()) {
-    std::printf("arm %s tcp_offset %.4f capsules %zu\n", arm.name().c_str(), arm.model.tcp_offset(),
-                arm.model.capsules().size());
-    for (const MeshCapsuleFit& f : arm.model.mesh_fits()) {
-      std::printf("  %-14s v=%4d r=%.3f L=%.3f Vc=%.5f Vm=%.5f ratio=%.2f\n", f.link.c_str(),
-                  f.vertices, f.radius, f.length, f.capsule_volume, f.mesh_volume,
-                  f.mesh_volume > 0 ? f.capsule_volume / f.mesh_volume : 0.0);
-    }
-    std::mt19937 rng(1);
-    const Joints lo = arm.model.lower(), hi = arm.model.upper();
-    std::vector<Joints> kept;
-    for (int s = 0; s < 400000 && kept.size() < 3000; ++s) {
-      Joints q;
-      for (int i = 0; i < 6; ++i) q[i] = std::uniform_real_distribution<double>(lo[i], hi[i])(rng);
-      const RobotModel::EndPoints e = arm.EndPointsInWorld(q);
-      const auto& t = cell.description().tray;
-      if (e.tcp.x() < t.min_xy.x() || e.tcp.x() > t.max_xy.x() || e.tcp.y() < t.min_xy.y() ||
-          e.tcp.y() > t.max_xy.y() || e.tcp.z() < 0 || e.tcp.z() > 0.35)
-        continue;
-      if (-e.tool_axis.z() < std::cos(0.5)) continue;
-      kept.push_back(q);
-    }
-    std::printf("  kept %zu\n", kept.size());
-    for (int i = 0; i < 6; ++i) {
-      std::vector<double> v;
-      for (auto& q : kept) v.push_back(q[i]);
-      std::sort(v.begin(), v.end());
-      if (v.empty()) break;
-      std::printf("  j%d: %6.2f %6.2f %6.2f %6.2f %6.2f\n", i + 1, v[0], v[v.size() / 10],
-                  v[v.size() / 2], v[v.size() * 9 / 10], v.back());
-    }
-    int n = 0;
-    for (auto& q : kept) {
-      if (n++ > 8) break;
-      const auto e = arm.EndPointsInWorld(q);
-      std::printf("  q=[%.2f %.2f %.2f %.2f %.2f %.2f] tcp=%.2f %.2f %.2f\n", q[0], q[1], q[2],
-                  q[3], q[4], q[5], e.tcp.x(), e.tcp.y(), e.tcp.z());
-    }
   }
 }
 
