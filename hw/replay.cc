@@ -87,6 +87,7 @@ io::ReplayData SampleReplay(const std::vector<Arm>& arms, const Cell& cell, cons
   data.source = options.source;
   data.rate = options.rate;
   data.notes = options.notes;
+  data.violations = options.violations;
   const io::CellDescription& cd = cell.description();
   data.camera_position = cd.camera.world_from_camera.translation();
   data.camera_forward = cd.camera.world_from_camera.linear().col(2);

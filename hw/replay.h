@@ -20,6 +20,7 @@ struct ReplayOptions {
   std::map<std::string, double> arm_time_scale;
   WorldOptions world;
   std::vector<std::string> notes;
+  std::vector<io::ReplayViolation> violations;  // the simulator's, for a sim report's page
 };
 
 // What replay.html shows of `program` run by `arms` (one per arm of `cell`, in its order: the

@@ -93,6 +93,9 @@ SimulationSummary RunSimStage(const SimStageOptions& options) {
       replay.world = sim.world;
       replay.notes = {std::string("simulator: ") + io::SimVerdictName(summary.report.verdict) +
                       ": " + summary.message};
+      for (const io::SimViolation& v : summary.report.violations) {
+        replay.violations.push_back({v.time, std::max(v.end_time, v.time), v.where, v.message});
+      }
       io::WriteReplayPage(writer.PathFor("replay.html"),
                           SampleReplay(cell.true_arms(), cell, scene, program, replay));
     }

@@ -86,6 +86,15 @@ nlohmann::json ReplayToJson(const ReplayData& data) {
   j["makespan"] = T(data.makespan);
   j["rate"] = data.rate;
   j["notes"] = data.notes;
+  nlohmann::json violations = nlohmann::json::array();
+  for (const ReplayViolation& v : data.violations) {
+    violations.push_back(
+        {{"t0", Round(v.start, 1e-3)},
+         {"t1", Round(v.end, 1e-3)},
+         {"p", {Round(v.where.x(), 1e-4), Round(v.where.y(), 1e-4), Round(v.where.z(), 1e-4)}},
+         {"message", v.message}});
+  }
+  j["violations"] = violations;
   j["camera"] = {{"position", Point(data.camera_position)},
                  {"forward",
                   {Round(data.camera_forward.x(), 1e-3), Round(data.camera_forward.y(), 1e-3),

@@ -74,6 +74,14 @@ struct ReplayEvent {
   std::string label;              // "fuse3", "fuse3 -> stand1/h2", "waits for tx90l step 7"
 };
 
+// Where and when the simulator found a program unsafe or wrong, marked on the timeline and in
+// the view.
+struct ReplayViolation {
+  double start = 0.0, end = 0.0;                    // s
+  Eigen::Vector3d where = Eigen::Vector3d::Zero();  // world point (m)
+  std::string message;                              // the simulator's one line
+};
+
 struct ReplayData {
   std::string title;
   std::string source;     // what wrote the page: "plan", "sim"
@@ -88,6 +96,7 @@ struct ReplayData {
   Eigen::Vector3d camera_position = Eigen::Vector3d::Zero();
   Eigen::Vector3d camera_forward = Eigen::Vector3d::UnitZ();
   std::vector<std::string> notes;  // shown above the view, e.g. the simulator's verdict
+  std::vector<ReplayViolation> violations;
 };
 
 // The embedded JSON: lengths rounded to 0.1 mm and times to 1 ms to keep pages small.

@@ -24,6 +24,7 @@ body { margin: 0; font: 13px sans-serif; background: #f4f4f4; color: #222; }
 .mark { position: absolute; top: 2px; height: 12px; min-width: 3px; opacity: 0.85; }
 .mark.grasp { background: #2ca02c; } .mark.release { background: #9467bd; }
 .mark.wait { background: #bbbbbb; } .mark.min { background: #d62728; width: 2px; }
+.mark.violation { background: #ff0000; min-width: 3px; } .violation-line { color: #b00000; }
 .cursor { position: absolute; top: 0; bottom: 0; width: 1px; background: #000; }
 #legend { padding: 4px 10px; font-size: 11px; }
 #legend i { display: inline-block; width: 10px; height: 10px; margin: 0 3px 0 10px; }
@@ -50,6 +51,10 @@ if (D.min_approach) {
     m.t.toFixed(2) + ' s (' + arms[m.arms[0]].name + ' ' + m.links[0] + ', ' +
     arms[m.arms[1]].name + ' ' + m.links[1] + ')'}, head);
 }
+const violations = D.violations || [];
+for (const v of violations) el('div', {class: 'violation-line', text: 'violation at t = ' + v.t0.toFixed(2) + ' s: ' + v.message}, head);
+// A violation is shown this long around its own interval (s), so that a single sample is seen.
+function violationVisible(v, t) { return t >= v.t0 - 0.25 && t <= v.t1 + 0.25; }
 const view = el('div', {id: 'view'});
 const overlay = el('div', {id: 'overlay'}, view);
 const controls = el('div', {id: 'controls'});
@@ -82,6 +87,17 @@ for (const e of D.events) {
 if (D.min_approach) for (const i of D.min_approach.arms) {
   const m = el('div', {class: 'mark min', title: 'closest approach'}, lanes[i]);
   m.style.left = (100 * D.min_approach.t / span) + '%';
+}
+if (violations.length) {
+  const row = el('div', {class: 'row'}, marks);
+  el('span', {class: 'name', text: 'violations'}, row);
+  const lane = el('div', {class: 'lane'}, row);
+  for (const v of violations) {
+    const m = el('div', {class: 'mark violation', title: v.message}, lane);
+    m.style.left = (100 * v.t0 / span) + '%';
+    m.style.width = (100 * Math.max(0, v.t1 - v.t0) / span) + '%';
+  }
+  lanes.push(lane);
 }
 const cursors = lanes.map(function (l) { return el('div', {class: 'cursor'}, l); });
 for (const l of lanes) l.addEventListener('click', function (ev) {
@@ -191,8 +207,16 @@ function make3D() {
   lineGeom.setAttribute('position', new THREE.BufferAttribute(new Float32Array(6), 3));
   const line = new THREE.Line(lineGeom, new THREE.LineBasicMaterial({color: 0xd62728}));
   scene.add(line);
+  const violationMarks = violations.map(function (v) {
+    const m = new THREE.Mesh(new THREE.SphereGeometry(0.03, 16, 12),
+      new THREE.MeshStandardMaterial({color: 0xff0000, transparent: true, opacity: 0.7}));
+    m.position.set(v.p[0], v.p[1], v.p[2]);
+    scene.add(m);
+    return m;
+  });
   return function (f, t) {
     for (const [s, m] of solids) m.visible = solidVisible(s, t);
+    violations.forEach(function (v, i) { violationMarks[i].visible = violationVisible(v, t); });
     arms.forEach(function (a, i) {
       a.radii.forEach(function (r, k) { armCaps[i][k](f.arms[i], 6 * k, r); });
       const h = f.held[i];
@@ -262,6 +286,11 @@ function make2D() {
     if (f.approach) {
       const p = f.approach.p, a = project(p[0], p[1], p[2]), b = project(p[3], p[4], p[5]);
       g.strokeStyle = '#d62728'; g.lineWidth = 2; g.beginPath(); g.moveTo(a[0], a[1]); g.lineTo(b[0], b[1]); g.stroke();
+    }
+    for (const v of violations) {
+      if (!violationVisible(v, t)) continue;
+      const p = project(v.p[0], v.p[1], v.p[2]);
+      g.fillStyle = 'rgba(255,0,0,0.7)'; g.beginPath(); g.arc(p[0], p[1], Math.max(4, 0.03 * scale), 0, 2 * Math.PI); g.fill();
     }
   };
 }

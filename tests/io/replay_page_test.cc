@@ -56,6 +56,8 @@ ReplayData TwoArms() {
   // A label that would end the data's <script> if it were written as it is.
   d.events.push_back({1, "grasp", 0.2, 0.4, "</script><b>fuse1"});
   d.notes = {"a note"};
+  d.violations.push_back(
+      {0.9, 0.95, Eigen::Vector3d(0.06, 0, 0.2), "left forearm and right forearm 3.0 mm apart"});
   return d;
 }
 
@@ -80,6 +82,9 @@ TEST(ReplayPage, EmbedsDataThatReadsBack) {
   EXPECT_EQ(j["events"][0]["label"], "</script><b>fuse1");
   EXPECT_EQ(j["solids"][0]["role"], "tray");
   EXPECT_FALSE(j["solids"][0].contains("to"));  // shown throughout
+  ASSERT_EQ(j["violations"].size(), 1u);
+  EXPECT_DOUBLE_EQ(j["violations"][0]["t0"].get<double>(), 0.9);
+  EXPECT_NEAR(j["violations"][0]["p"][0].get<double>(), 0.06, 1e-9);
 }
 
 // The text before every http(s):// address of `html` that reads like a load: src=, href=,
@@ -156,6 +161,10 @@ TEST(ReplayPage, RunsInHeadlessChromium) {
   EXPECT_NE(dom.find("0.00 / 1.00 s"), std::string::npos);
   EXPECT_NE(dom.find("closest approach 400.0 mm"), std::string::npos);
   EXPECT_NE(dom.find("id=\"slider\""), std::string::npos);
+  // The simulator's violation is listed with its time and marked on its own timeline row.
+  EXPECT_NE(dom.find("violation at t = 0.90 s: left forearm and right forearm 3.0 mm apart"),
+            std::string::npos);
+  EXPECT_NE(dom.find("class=\"mark violation\""), std::string::npos);
 }
 
 TEST(ReplayPage, APageWithoutDataIsAnError) {
