@@ -193,6 +193,7 @@ io::ReplayData SampleReplay(const std::vector<Arm>& arms, const Cell& cell, cons
   std::vector<std::string> held_names(num_arms);
   std::vector<std::vector<Placed>> placed(num_arms);
   std::vector<std::optional<io::ReplaySegment>> held(num_arms);
+  std::vector<Eigen::Vector3d> tcp_now(num_arms, Eigen::Vector3d::Zero());
   RobotModel::Frames frames;
   std::size_t next_event = 0, next_frame = 0;
   for (const double t : grid) {
@@ -217,6 +218,7 @@ io::ReplayData SampleReplay(const std::vector<Arm>& arms, const Cell& cell, cons
       const Arm& arm = arms[a];
       arm.model.ForwardKinematics(tracks[a].At(t), &frames);
       world.MoveHeld(a, arm.world_from_base * frames[RobotModel::kTcpFrame]);
+      tcp_now[a] = arm.world_from_base * frames[RobotModel::kTcpFrame].translation();
       placed[a].clear();
       const auto& link_caps = arm.model.capsules();
       for (int c = 0; c < static_cast<int>(link_caps.size()); ++c) {
@@ -253,6 +255,7 @@ io::ReplayData SampleReplay(const std::vector<Arm>& arms, const Cell& cell, cons
         f.arms.push_back(std::move(caps));
       }
       f.held = held;
+      f.tcp = tcp_now;
       f.approach = approach;
       if (f.approach) f.approach->time = t;
       data.frames.push_back(std::move(f));

@@ -151,8 +151,11 @@ nlohmann::json ReplayToJson(const ReplayData& data) {
         held.push_back(nullptr);
       }
     }
+    nlohmann::json tcp = nlohmann::json::array();
+    for (const Eigen::Vector3d& p : f.tcp) tcp.push_back({L(p.x()), L(p.y()), L(p.z())});
     frames.push_back({{"t", T(f.time)},
                       {"arms", arm_points},
+                      {"tcp", tcp},
                       {"held", held},
                       {"approach", f.approach ? ApproachJson(*f.approach) : nlohmann::json()}});
   }

@@ -65,6 +65,7 @@ struct ReplayFrame {
   std::vector<std::vector<ReplaySegment>> arms;    // per arm: its capsules, ReplayArm's order
   std::vector<std::optional<ReplaySegment>> held;  // per arm: the part it holds
   std::optional<ReplayApproach> approach;          // none with fewer than two arms
+  std::vector<Eigen::Vector3d> tcp;                // per arm: its TCP (world, m)
 };
 
 struct ReplayEvent {

@@ -31,10 +31,26 @@ body { margin: 0; font: 13px sans-serif; background: #f4f4f4; color: #222; }
 )css";
 
 const char* const kReplayScript = R"js(
+// Uncaught errors and console.error calls land in the pre element #errors, so that a headless
+// browser's DOM dump shows them (tests/hw/replay_test.cc).
+(function () {
+  const box = document.createElement('pre');
+  box.id = 'errors';
+  document.body.appendChild(box);
+  function note(text) { box.textContent += text + '\n'; }
+  window.addEventListener('error', function (e) { note('error: ' + e.message); });
+  const original = console.error;
+  console.error = function () {
+    note('console.error: ' + Array.from(arguments).join(' '));
+    original.apply(console, arguments);
+  };
+})();
 (function () {
 'use strict';
 const D = JSON.parse(document.getElementById('bodyspace-replay').textContent);
 const frames = D.frames, arms = D.arms;
+// What the view last drew, for the page's hook (window.bodyspaceReplay).
+const drawn = {tcp: []};
 const body = document.body;
 function el(tag, attrs, parent) {
   const e = document.createElement(tag);
@@ -207,6 +223,11 @@ function make3D() {
   lineGeom.setAttribute('position', new THREE.BufferAttribute(new Float32Array(6), 3));
   const line = new THREE.Line(lineGeom, new THREE.LineBasicMaterial({color: 0xd62728}));
   scene.add(line);
+  const tcpMarks = arms.map(function (a) {
+    const m = new THREE.Mesh(new THREE.SphereGeometry(0.01, 12, 8), new THREE.MeshStandardMaterial({color: 0x111111}));
+    scene.add(m);
+    return m;
+  });
   const violationMarks = violations.map(function (v) {
     const m = new THREE.Mesh(new THREE.SphereGeometry(0.03, 16, 12),
       new THREE.MeshStandardMaterial({color: 0xff0000, transparent: true, opacity: 0.7}));
@@ -217,6 +238,12 @@ function make3D() {
   return function (f, t) {
     for (const [s, m] of solids) m.visible = solidVisible(s, t);
     violations.forEach(function (v, i) { violationMarks[i].visible = violationVisible(v, t); });
+    tcpMarks.forEach(function (m, i) {
+      const p = (f.tcp || [])[i];
+      m.visible = !!p;
+      if (p) m.position.set(p[0], p[1], p[2]);
+    });
+    drawn.tcp = tcpMarks.map(function (m) { return m.visible ? [m.position.x, m.position.y, m.position.z] : null; });
     arms.forEach(function (a, i) {
       a.radii.forEach(function (r, k) { armCaps[i][k](f.arms[i], 6 * k, r); });
       const h = f.held[i];
@@ -287,6 +314,13 @@ function make2D() {
       const p = f.approach.p, a = project(p[0], p[1], p[2]), b = project(p[3], p[4], p[5]);
       g.strokeStyle = '#d62728'; g.lineWidth = 2; g.beginPath(); g.moveTo(a[0], a[1]); g.lineTo(b[0], b[1]); g.stroke();
     }
+    drawn.tcp = arms.map(function (a, i) {
+      const p = (f.tcp || [])[i];
+      if (!p) return null;
+      const q = project(p[0], p[1], p[2]);
+      g.fillStyle = '#111'; g.beginPath(); g.arc(q[0], q[1], 3, 0, 2 * Math.PI); g.fill();
+      return p.slice();
+    });
     for (const v of violations) {
       if (!violationVisible(v, t)) continue;
       const p = project(v.p[0], v.p[1], v.p[2]);
@@ -332,10 +366,26 @@ function tick(ts) {
   requestAnimationFrame(tick);
 }
 window.addEventListener('resize', draw);
-window.bodyspaceReplay = {setTime: setTime, frames: frames.length, mode: mode};
+// The page's hook: a test (or a user's console) sets a time and reads back what the view drew.
+window.bodyspaceReplay = {
+  setTime: setTime,
+  frames: frames.length,
+  mode: mode,
+  drawnTcp: function () { return drawn.tcp.map(function (p) { return p ? p.slice() : null; }); },
+};
 document.body.setAttribute('data-replay-mode', mode);
+// #probe=t1,t2,... draws each time and writes what was drawn, [{t, tcp}], into pre #probe.
+const probe = /probe=([0-9.,]+)/.exec(location.hash);
+if (probe) {
+  const out = [];
+  for (const t of probe[1].split(',').map(Number)) {
+    setTime(t);
+    out.push({t: now, tcp: window.bodyspaceReplay.drawnTcp()});
+  }
+  el('pre', {id: 'probe', text: JSON.stringify(out)});
+}
 // #t=<seconds> opens the page at that time (a link to a moment of the program).
-const start = /t=([0-9.]+)/.exec(location.hash);
+const start = /[#&]t=([0-9.]+)/.exec(location.hash);
 setTime(start ? parseFloat(start[1]) : 0);
 })();
 )js";

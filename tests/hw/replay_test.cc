@@ -2,10 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "hw/sim.h"
 #include "hw/sim_program_builder.h"
+#include "hw/sim_schedule.h"
 #include "hw/sim_stage.h"
 #include "hw/world.h"
 #include "io/atomic_file.h"
@@ -143,6 +147,82 @@ TEST(Replay, SimStageWritesThePageNextToItsFigures) {
   RunSimStage(o);
   EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(o.out_dir) / "gantt.png"));
   EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(o.out_dir) / "replay.html"));
+}
+
+std::string Chromium() {
+  for (const char* candidate : {"/usr/bin/chromium", "/usr/bin/chromium-browser"}) {
+    if (std::filesystem::exists(candidate)) return candidate;
+  }
+  return "";
+}
+
+std::string RunChromium(const std::string& browser, const std::filesystem::path& profile,
+                        const std::string& args) {
+  const std::string cmd = "timeout 90 " + browser +
+                          " --headless --no-sandbox --disable-gpu --no-first-run "
+                          "--disable-extensions --user-data-dir=" +
+                          profile.string() + " " + args + " 2>/dev/null";
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  std::string out;
+  if (!pipe) return out;
+  std::array<char, 4096> buffer;
+  while (const std::size_t n = fread(buffer.data(), 1, buffer.size(), pipe.get())) {
+    out.append(buffer.data(), n);
+  }
+  return out;
+}
+
+// The text of the last <pre id="..."> in a DOM dump (the page's own, after its script).
+std::string PreText(const std::string& dom, const std::string& id) {
+  const std::string open = "<pre id=\"" + id + "\">";
+  const std::size_t from = dom.rfind(open);
+  if (from == std::string::npos) return "<missing>";
+  const std::size_t begin = from + open.size();
+  return dom.substr(begin, dom.find("</pre>", begin) - begin);
+}
+
+// What a person checks in a browser, through the page's own hook: the TCP the view draws at
+// three times is where the program's arms put it, and the page logs no error.
+TEST(Replay, TheTcpDrawnInHeadlessChromiumIsTheProgramsAndThePageLogsNoError) {
+  const std::string browser = Chromium();
+  if (browser.empty()) GTEST_SKIP() << "no chromium binary";
+  const io::Program program = TwoArmProgram();
+  const std::vector<Arm>& arms = TestCell().true_arms();
+  const io::ReplayData d = SampleReplay(arms, TestCell(), TestScene(), program);
+  const bodyspace::testing::TestDir dir;
+  const std::filesystem::path page = dir / "replay.html";
+  io::WriteReplayPage(page, d);
+  // Frame times (20 Hz), early, in the middle and late.
+  std::vector<double> times;
+  for (const double share : {0.1, 0.5, 0.9})
+    times.push_back(std::round(share * d.makespan * 20) / 20);
+  std::string probe;
+  for (const double t : times) probe += (probe.empty() ? "" : ",") + std::to_string(t);
+  const std::string dom = RunChromium(
+      browser, dir / "profile", "--dump-dom 'file://" + page.string() + "#probe=" + probe + "'");
+  ASSERT_NE(dom.find("data-replay-mode"), std::string::npos) << dom.substr(0, 1000);
+  EXPECT_EQ(PreText(dom, "errors"), "");
+  const nlohmann::json drawn = nlohmann::json::parse(PreText(dom, "probe"));
+  ASSERT_EQ(drawn.size(), times.size());
+  const ExecutedSchedule schedule = ExecuteSchedule(program);
+  for (std::size_t a = 0; a < arms.size(); ++a) {
+    JointTrack track = ExecutedTrack(program, schedule, program.ArmIndex(arms[a].name()));
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      const Eigen::Vector3d expected = arms[a].TcpInWorld(track.At(times[k]));
+      const nlohmann::json& p = drawn[k]["tcp"][a];
+      ASSERT_TRUE(p.is_array()) << drawn.dump();
+      const Eigen::Vector3d got(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+      // The page carries lengths to 0.1 mm.
+      EXPECT_LT((got - expected).norm(), 1e-4) << arms[a].name() << " at t = " << times[k];
+    }
+  }
+  // And a screenshot, as a person would look at it.
+  const std::filesystem::path png = dir / "replay.png";
+  RunChromium(browser, dir / "profile2",
+              "--window-size=1280,900 --screenshot=" + png.string() + " 'file://" + page.string() +
+                  "#t=" + std::to_string(times[1]) + "'");
+  ASSERT_TRUE(std::filesystem::exists(png));
+  EXPECT_GT(std::filesystem::file_size(png), 10000u);
 }
 
 }  // namespace
