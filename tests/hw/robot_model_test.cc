@@ -2,6 +2,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <urdf_parser/urdf_parser.h>
 
 #include <array>
 #include <random>
@@ -130,6 +131,22 @@ class RobotModelTest : public ::testing::TestWithParam<std::string> {
   ArmTable Table() const { return GetParam() == "tx90l" ? Tx90lTable() : Rx130bTable(); }
   DhArm Dh() const { return GetParam() == "tx90l" ? Tx90lDh() : Rx130bDh(); }
 };
+
+// ROS viewers draw <visual> elements only: every link that collides is also seen.
+TEST(RobotModel, ReferenceUrdfsShowInRosViewers) {
+  for (const char* arm : {"rx130b", "tx90l"}) {
+    const urdf::ModelInterfaceSharedPtr model =
+        urdf::parseURDF(testing::ReadText(ReferenceUrdf(arm)));
+    ASSERT_TRUE(model) << arm;
+    int links_with_visuals = 0;
+    for (const auto& [name, link] : model->links_) {
+      EXPECT_EQ(link->visual_array.size(), link->collision_array.size()) << arm << " " << name;
+      links_with_visuals += link->visual_array.empty() ? 0 : 1;
+      for (const auto& visual : link->visual_array) EXPECT_TRUE(visual->material) << name;
+    }
+    EXPECT_EQ(links_with_visuals, 8) << arm;  // base, six links, the gripper
+  }
+}
 
 TEST(RobotModel, ZeroConfigurationIsUpright) {
   const RobotModel tx = RobotModel::FromUrdfFile(ReferenceUrdf("tx90l"));
@@ -447,15 +464,18 @@ TEST_F(BrokenUrdfTest, MissingTcpOrFlange) {
 }
 
 TEST_F(BrokenUrdfTest, UnresolvableMeshIsNamed) {
-  const std::string path =
-      Write("mesh.urdf", Replace(good_, "<cylinder radius=\"0.07\" length=\"0.3\"/>",
-                                 "<mesh filename=\"package://x/forearm.stl\"/>"));
+  // The forearm's collision (not its visual, which comes first) becomes a mesh.
+  const auto collision_mesh = [&](const std::string& filename) {
+    std::string text = good_;
+    const std::string cylinder = "<cylinder radius=\"0.07\" length=\"0.3\"/>";
+    const std::size_t at = text.find(cylinder, text.find("<collision name=\"forearm\">"));
+    return text.replace(at, cylinder.size(), "<mesh filename=\"" + filename + "\"/>");
+  };
+  const std::string path = Write("mesh.urdf", collision_mesh("package://x/forearm.stl"));
   const std::string message = ErrorLoading(path);
   EXPECT_THAT(message, HasSubstr(path + ": mesh 'package://x/forearm.stl': package 'x'"));
   EXPECT_EQ(message.find('\n'), std::string::npos);
-  const std::string missing =
-      Write("missing_mesh.urdf", Replace(good_, "<cylinder radius=\"0.07\" length=\"0.3\"/>",
-                                         "<mesh filename=\"forearm.stl\"/>"));
+  const std::string missing = Write("missing_mesh.urdf", collision_mesh("forearm.stl"));
   EXPECT_THAT(ErrorLoading(missing), HasSubstr("forearm.stl, which does not exist"));
 }
 

@@ -9,43 +9,82 @@
   become capsules in code (hw/robot_model.h). Efforts are unknown and unused (0).
 -->
 <robot name="tx90l">
+  <!-- Visual geometry (the collision shapes themselves), so that ROS viewers (RViz, urdf_viewer)
+       show the arm and its gripper; bodyspace reads only the collision elements. -->
+  <material name="staubli_yellow"><color rgba="0.96 0.75 0.05 1"/></material>
+  <material name="gripper_grey"><color rgba="0.45 0.45 0.48 1"/></material>
   <link name="base_link">
+    <visual name="base">
+      <origin xyz="0 0 0.125" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.12" length="0.25"/></geometry>
+      <material name="staubli_yellow"/>
+    </visual>
     <collision name="base">
       <origin xyz="0 0 0.125" rpy="0 0 0"/>
       <geometry><cylinder radius="0.12" length="0.25"/></geometry>
     </collision>
   </link>
   <link name="link_1">
+    <visual name="shoulder">
+      <origin xyz="0 0 -0.060" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.11" length="0.2"/></geometry>
+      <material name="staubli_yellow"/>
+    </visual>
     <collision name="shoulder">
       <origin xyz="0 0 -0.060" rpy="0 0 0"/>
       <geometry><cylinder radius="0.11" length="0.2"/></geometry>
     </collision>
   </link>
   <link name="link_2">
+    <visual name="upper_arm">
+      <origin xyz="0 0.025 0.250" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.085" length="0.5"/></geometry>
+      <material name="staubli_yellow"/>
+    </visual>
     <collision name="upper_arm">
       <origin xyz="0 0.025 0.250" rpy="0 0 0"/>
       <geometry><cylinder radius="0.085" length="0.5"/></geometry>
     </collision>
   </link>
   <link name="link_3">
+    <visual name="elbow">
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.085" length="0.16"/></geometry>
+      <material name="staubli_yellow"/>
+    </visual>
     <collision name="elbow">
       <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.085" length="0.16"/></geometry>
     </collision>
   </link>
   <link name="link_4">
+    <visual name="forearm">
+      <origin xyz="0 0 0.250" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.3"/></geometry>
+      <material name="staubli_yellow"/>
+    </visual>
     <collision name="forearm">
       <origin xyz="0 0 0.250" rpy="0 0 0"/>
       <geometry><cylinder radius="0.07" length="0.3"/></geometry>
     </collision>
   </link>
   <link name="link_5">
+    <visual name="wrist">
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.065" length="0.12"/></geometry>
+      <material name="staubli_yellow"/>
+    </visual>
     <collision name="wrist">
       <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.065" length="0.12"/></geometry>
     </collision>
   </link>
   <link name="link_6">
+    <visual name="flange_disc">
+      <origin xyz="0 0 -0.015" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.03"/></geometry>
+      <material name="staubli_yellow"/>
+    </visual>
     <collision name="flange_disc">
       <origin xyz="0 0 -0.015" rpy="0 0 0"/>
       <geometry><cylinder radius="0.04" length="0.03"/></geometry>
@@ -118,14 +157,29 @@
        the TCP. In code every cylinder becomes a capsule around its axis and the box a
        capsule along its longest side. -->
   <link name="gripper">
+    <visual name="gripper_palm">
+      <origin xyz="0 0 0.040" rpy="0 0 0"/>
+      <geometry><box size="0.114 0.082 0.080"/></geometry>
+      <material name="gripper_grey"/>
+    </visual>
     <collision name="gripper_palm">
       <origin xyz="0 0 0.040" rpy="0 0 0"/>
       <geometry><box size="0.114 0.082 0.080"/></geometry>
     </collision>
+    <visual name="gripper_finger_left">
+      <origin xyz="0.025 0 0.144" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.012" length="0.128"/></geometry>
+      <material name="gripper_grey"/>
+    </visual>
     <collision name="gripper_finger_left">
       <origin xyz="0.025 0 0.144" rpy="0 0 0"/>
       <geometry><cylinder radius="0.012" length="0.128"/></geometry>
     </collision>
+    <visual name="gripper_finger_right">
+      <origin xyz="-0.025 0 0.144" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.012" length="0.128"/></geometry>
+      <material name="gripper_grey"/>
+    </visual>
     <collision name="gripper_finger_right">
       <origin xyz="-0.025 0 0.144" rpy="0 0 0"/>
       <geometry><cylinder radius="0.012" length="0.128"/></geometry>
