@@ -81,11 +81,11 @@ io::ReplayData SampleReplay(const std::vector<Arm>& arms, const Cell& cell, cons
                             const io::Program& program, const ReplayOptions& options) {
   if (!(options.rate > 0.0 && options.rate <= 1000.0))
     throw Error("replay: rate must be in (0, 1000] Hz");
+  if (!(options.max_frame_bytes >= 1e3)) throw Error("replay: max_frame_bytes must be >= 1000");
   const int num_arms = static_cast<int>(arms.size());
   io::ReplayData data;
   data.title = options.title;
   data.source = options.source;
-  data.rate = options.rate;
   data.notes = options.notes;
   data.violations = options.violations;
   const io::CellDescription& cd = cell.description();
@@ -157,11 +157,20 @@ io::ReplayData SampleReplay(const std::vector<Arm>& arms, const Cell& cell, cons
       grid.push_back(e.end);
     }
   }
-  const int num_frames = static_cast<int>(std::ceil(schedule.makespan * options.rate - 1e-9)) + 1;
+  // What one frame costs in the page's JSON: six numbers of about 9 characters per capsule (the
+  // arms' and a held part each), the TCPs, the approach and the punctuation (measured: about
+  // 1650 bytes for the mixed cell's 23 capsules).
+  std::size_t capsules = 0;
+  for (const Arm& arm : arms) capsules += arm.model.capsules().size() + 1;
+  const double frame_bytes = 60.0 * static_cast<double>(capsules) + 30.0 * num_arms + 150.0;
+  const double rate =
+      std::max(std::min(options.rate, options.max_frame_bytes /
+                                          (frame_bytes * std::max(schedule.makespan, 1e-3))),
+               std::min(options.rate, 2.0));
+  data.rate = rate;
+  const int num_frames = static_cast<int>(std::ceil(schedule.makespan * rate - 1e-9)) + 1;
   std::vector<double> frame_times;
-  for (int k = 0; k < num_frames; ++k) {
-    frame_times.push_back(std::min(k / options.rate, schedule.makespan));
-  }
+  for (int k = 0; k < num_frames; ++k) frame_times.push_back(std::min(k / rate, schedule.makespan));
   grid.insert(grid.end(), frame_times.begin(), frame_times.end());
   SortUniqueTimes(&grid);
 

@@ -13,7 +13,10 @@
 namespace bodyspace::hw {
 
 struct ReplayOptions {
-  double rate = 20.0;  // frames per second of the page (Hz)
+  double rate = 20.0;  // frames per second of the page (Hz), lowered to keep within the budget
+  // Bytes the frames may take in the page: with three.js (0.65 MB) and the rest the page stays
+  // within 3 MB. A long program is sampled at a lower rate (not below 2 Hz) to fit.
+  double max_frame_bytes = 2.2e6;
   std::string title;
   std::string source;  // "plan", "sim"
   // As in SimOptions: an arm's moves, grasps and releases stretched by this factor.

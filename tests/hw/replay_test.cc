@@ -149,6 +149,22 @@ TEST(Replay, SimStageWritesThePageNextToItsFigures) {
   EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(o.out_dir) / "replay.html"));
 }
 
+TEST(Replay, ALongProgramIsSampledSlowerToStayWithinThePageBudget) {
+  const io::Program program = TwoArmProgram();
+  const io::ReplayData full =
+      SampleReplay(TestCell().true_arms(), TestCell(), TestScene(), program);
+  EXPECT_DOUBLE_EQ(full.rate, 20.0);
+  ReplayOptions tight;
+  tight.max_frame_bytes = 0.3 * io::ReplayToJson(full)["frames"].dump().size();
+  const io::ReplayData d =
+      SampleReplay(TestCell().true_arms(), TestCell(), TestScene(), program, tight);
+  EXPECT_LT(d.rate, 20.0);
+  EXPECT_LT(d.frames.size(), full.frames.size());
+  EXPECT_NEAR(d.frames.back().time, d.makespan, 1e-9);
+  // The estimate holds the budget to within a fifth.
+  EXPECT_LT(io::ReplayToJson(d)["frames"].dump().size(), 1.2 * tight.max_frame_bytes);
+}
+
 std::string Chromium() {
   for (const char* candidate : {"/usr/bin/chromium", "/usr/bin/chromium-browser"}) {
     if (std::filesystem::exists(candidate)) return candidate;

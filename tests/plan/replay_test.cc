@@ -34,7 +34,7 @@ TEST(PlanReplay, ThePlanArtifactHoldsAReplayOfTheVerifiedProgram) {
   const std::string html = io::ReadFile(page);
   std::cout << "replay.html: " << html.size() << " bytes for a " << v.plan.program.Makespan()
             << " s program\n";
-  EXPECT_LT(html.size(), 5u << 20);
+  EXPECT_LE(html.size(), 3000000u);  // the page budget: 3 MB
   const nlohmann::json j = io::ReplayJsonFromPage(html);
   EXPECT_EQ(j["source"], "plan");
   const io::Program program = io::ReadProgram((out / "program.json").string());
