@@ -117,6 +117,12 @@ DeploySummary RunDeploy(const DeployOptions& options) {
   std::vector<std::string> arms;
   for (const ArmProgram& a : program.arms) arms.push_back(a.name);
   const io::ArmDescription& description = cell.description().Arm(options.arm);
+  if (!description.HasVal3Controller()) {
+    throw Error(cell.description().source + ": arm \"" + options.arm + "\" has controller \"" +
+                description.controller +
+                "\"; deploy writes VAL3 for Stäubli CS8 controllers only (its ROS trajectory is in "
+                "the plan's ros/)");
+  }
   io::ControllerIo wiring = description.controller_io ? *description.controller_io
                                                       : io::DefaultControllerIo(arms, options.arm);
   if (options.gripper_output) wiring.gripper_output = *options.gripper_output;

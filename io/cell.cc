@@ -155,6 +155,12 @@ CellDescription CellDescriptionFromJson(const json& j, const std::string& source
                joint + " = " + std::to_string(arm.home[i]) + " rad lies outside the working range");
       }
     }
+    if (a.Has("controller")) {
+      arm.controller = a.String("controller");
+      if (arm.controller != "staubli_cs8" && arm.controller != "ros") {
+        a.Fail("controller", "must be \"staubli_cs8\" or \"ros\", got \"" + arm.controller + "\"");
+      }
+    }
     if (a.Has("tool")) arm.tool = ToolDescriptionFromJson(a.Child("tool"));
     if (a.Has("gripper")) arm.gripper = GripperDescriptionFromJson(a.Child("gripper"));
     if (a.Has("deviations")) arm.deviation = ArmDeviationFromJson(a.Child("deviations"));
@@ -263,6 +269,7 @@ json CellDescriptionToJson(const CellDescription& cell) {
                 {"home", VecToJson<6>(a.home)},
                 {"working_range",
                  {{"lower", VecToJson<6>(a.work_lower)}, {"upper", VecToJson<6>(a.work_upper)}}}};
+    arm["controller"] = a.controller;
     if (a.tool) arm["tool"] = ToolDescriptionToJson(*a.tool);
     arm["gripper"] = GripperDescriptionToJson(a.gripper);
     if (a.deviation) arm["deviations"] = ArmDeviationToJson(*a.deviation);

@@ -38,6 +38,10 @@ struct ArmDescription {
   std::optional<ArmDeviation> deviation;
   // How its controller is wired (io/controller_io.h); absent: DefaultControllerIo.
   std::optional<ControllerIo> controller_io;
+  // What runs the arm: "staubli_cs8" (the plan writes it a VAL3 application, `bodyspace deploy`
+  // sends it) or "ros" (the plan's ROS trajectories drive it; no program of its own).
+  std::string controller = "staubli_cs8";
+  bool HasVal3Controller() const { return controller == "staubli_cs8"; }
 
   Eigen::Isometry3d WorldFromBase() const;
 };

@@ -394,9 +394,11 @@ std::map<std::string, std::string> Val3Application(const Program& program, const
 
 std::vector<std::filesystem::path> WriteVal3Applications(const std::filesystem::path& dir,
                                                          const Program& program,
-                                                         const Val3Options& options) {
+                                                         const Val3Options& options,
+                                                         const std::vector<std::string>& only) {
   std::vector<std::filesystem::path> folders;
   for (const ArmProgram& arm : program.arms) {
+    if (!only.empty() && std::find(only.begin(), only.end(), arm.name) == only.end()) continue;
     const std::filesystem::path folder = dir / Val3ApplicationName(arm.name);
     std::filesystem::create_directories(folder);
     for (const auto& [name, content] : Val3Application(program, arm.name, options)) {

@@ -85,8 +85,10 @@ std::string Val3ApplicationName(const std::string& arm);
 std::map<std::string, std::string> Val3Application(const Program& program, const std::string& arm,
                                                    const Val3Options& options = {});
 // Writes every arm's application into `dir`/<App>/ (each file atomically). Returns the folders.
+// One application per program arm in `only` (every program arm when empty).
 std::vector<std::filesystem::path> WriteVal3Applications(const std::filesystem::path& dir,
                                                          const Program& program,
-                                                         const Val3Options& options = {});
+                                                         const Val3Options& options = {},
+                                                         const std::vector<std::string>& only = {});
 
 }  // namespace bodyspace::io

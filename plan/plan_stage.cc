@@ -169,8 +169,15 @@ VerifiedPlan RunPlanStage(const PlanStageOptions& options) {
   if (options.robot_programs) {
     hw::Val3ExportOptions val3;
     val3.speed_percent = 100.0 * speed_override;
-    io::WriteVal3Applications(writer.PathFor("val3"), v.plan.program,
-                              hw::Val3OptionsFor(cell, v.plan.program, val3));
+    // VAL3 for the arms a CS8 runs; the ROS trajectories below drive every arm.
+    std::vector<std::string> cs8;
+    for (const hw::Arm& arm : cell.arms()) {
+      if (arm.description.HasVal3Controller()) cs8.push_back(arm.name());
+    }
+    if (!cs8.empty()) {
+      io::WriteVal3Applications(writer.PathFor("val3"), v.plan.program,
+                                hw::Val3OptionsFor(cell, v.plan.program, val3), cs8);
+    }
     io::WriteRosTrajectories(writer.PathFor("ros"), v.plan.program);
     io::WriteFileAtomic(writer.PathFor("ros/cell.urdf"), hw::CombinedCellUrdf(cell));
   }

@@ -130,6 +130,49 @@ TEST_F(CellFile, DuplicateArm) {
   EXPECT_THAT(ErrorOf(), HasSubstr("duplicate arm"));
 }
 
+TEST_F(CellFile, ToolGripperPackagesAndControllerAreReadAndChecked) {
+  std::filesystem::create_directories(dir_ / "share/arm_support");
+  j_["packages"] = {{"arm_support", "share/arm_support"}};
+  j_["arms"][0]["controller"] = "ros";
+  j_["arms"][0]["tool"] = {
+      {"mount", "tool0"},
+      {"tcp", {{"xyz", {0, 0, 0.2}}, {"rpy", {0, 0, 0}}}},
+      {"collision", {{{"name", "palm"}, {"box", {0.1, 0.08, 0.08}}, {"xyz", {0, 0, 0.04}}}}}};
+  j_["arms"][0]["gripper"] = {{"opening", 0.08}, {"capture_range", 0.003}};
+  ASSERT_EQ(ErrorOf(), "");
+  const CellDescription c = ReadCellDescription(dir_ / "cell.json");
+  EXPECT_EQ(c.packages.at("arm_support"),
+            std::filesystem::path(dir_ / "share/arm_support").string());
+  const ArmDescription& a = c.arms[0];
+  EXPECT_FALSE(a.HasVal3Controller());
+  ASSERT_TRUE(a.tool.has_value());
+  EXPECT_NEAR(a.tool->MountFromTcp().translation().z(), 0.2, 1e-12);
+  ASSERT_EQ(a.tool->collision.size(), 1u);
+  EXPECT_EQ(a.tool->collision[0].kind, ToolShape::Kind::kBox);
+  EXPECT_DOUBLE_EQ(a.gripper.opening, 0.08);
+  EXPECT_DOUBLE_EQ(a.gripper.finger_offset, 0.025);  // the default PG70's where not given
+  // Written and read again, the same.
+  const CellDescription again = CellDescriptionFromJson(CellDescriptionToJson(c), c.source);
+  EXPECT_EQ(again.arms[0].controller, "ros");
+  EXPECT_DOUBLE_EQ(again.arms[0].gripper.capture_range, 0.003);
+  EXPECT_EQ(again.arms[0].tool->collision[0].name, "palm");
+
+  j_["arms"][0]["tool"]["tcp"]["xyz"] = {0.05, 0, 0.2};  // off the approach axis
+  EXPECT_THAT(ErrorOf(),
+              HasSubstr("arms[0].tool.tcp.xyz: the TCP lies 50 mm off its approach axis"));
+  j_["arms"][0]["tool"]["tcp"]["xyz"] = {0, 0, 220.0};  // millimetres
+  EXPECT_THAT(ErrorOf(), HasSubstr("units must be metres"));
+  j_["arms"][0]["tool"]["tcp"]["xyz"] = {0, 0, 0.2};
+  j_["arms"][0]["gripper"]["capture_range"] = 2.0;
+  EXPECT_THAT(ErrorOf(), HasSubstr("capture_range = 2: must lie in [0, 0.05] m"));
+  j_["arms"][0]["gripper"]["capture_range"] = 0.002;
+  j_["arms"][0]["controller"] = "kuka_krc4";
+  EXPECT_THAT(ErrorOf(), HasSubstr("controller: must be \"staubli_cs8\" or \"ros\""));
+  j_["arms"][0]["controller"] = "ros";
+  j_["packages"]["missing"] = "nowhere";
+  EXPECT_THAT(ErrorOf(), HasSubstr("packages: missing: directory"));
+}
+
 TEST_F(CellFile, NotARotation) {
   j_["camera"]["rotation"][0][0] = 2.0;
   EXPECT_THAT(ErrorOf(), HasSubstr("not a rotation matrix"));

@@ -67,6 +67,9 @@ TEST(MakerCellPipeline, TwoMakersArmsRunTheWholePipelineToAProgramThatPassesTheS
   const CommandRun plan = run("plan --cell " + cell + " --models " + o + "/models --scene " + o +
                               "/scene.json --out " + o + "/plan");
   EXPECT_THAT(plan.output, HasSubstr("verified by the cell simulator"));
+  // Both arms run on ROS: their trajectories are written, no VAL3 application.
+  EXPECT_TRUE(fs::exists(out / "plan/ros/ur5"));
+  EXPECT_FALSE(fs::exists(out / "plan/val3"));
   const CommandRun sim = run("sim --cell " + cell + " --scene " + o + "/scene.json --program " + o +
                              "/plan/program.json --out " + o + "/sim");
   EXPECT_THAT(sim.output, HasSubstr("sim: ok"));
