@@ -32,20 +32,36 @@ endif()
 if(BODYSPACE_WERROR)
   add_compile_options(-Werror)
 endif()
+# Two instruction-set worlds (notebooks_docs/architecture.md, "The ISA firewall").
+# Debian builds PCL, Orocos KDL and Ceres for baseline x86-64, where Eigen aligns to 16 bytes and
+# allocates with plain malloc/free. Our code builds for the machine (-march=native: AVX-512
+# where present), where Eigen aligns to 32 or 64 bytes and allocates with its own handmade
+# aligned malloc (the original pointer stored before the block). A block allocated in one world
+# and freed in the other corrupts the heap ("double free or corruption (out)" in PCL's RANSAC),
+# and an inline Eigen function compiled in both worlds has one mangled name and two bodies.
+# So:
+# - Only the *_baseline.cc files include PCL. Each folder's *_baseline.cc files form a shared
+#   library bodyspace_<folder>_baseline built with BODYSPACE_BASELINE_FLAGS; their headers
+#   (*_baseline.h) pass plain buffers and PODs, never Eigen types (tests/include_direction.cmake
+#   fails the suite otherwise).
+# - Everything builds with hidden visibility: the baseline libraries' Eigen instantiations bind
+#   inside them and never meet ours at link time, and our executables export none of our AVX
+#   Eigen code, which would otherwise interpose on the weak Eigen::internal::aligned_malloc
+#   that libpcl and liborocos-kdl export (nm -D), splitting their allocations between two
+#   allocators.
+# - io::CheckIsaFirewall() (io/isa_world.h) compares what each world was compiled for and
+#   probes our allocator at start-up; a stage refuses to run when an assumption does not hold.
+set(BODYSPACE_BASELINE_FLAGS -march=x86-64 -mtune=generic)
 if(BODYSPACE_NATIVE)
-  # Tuned for this machine, but without AVX. Debian builds PCL (and Ceres) for baseline x86-64,
-  # where Eigen aligns to 16 bytes and allocates with plain malloc/free. With AVX or AVX-512
-  # our Eigen needs 32- or 64-byte aligned heap blocks and allocates them with its handmade
-  # aligned malloc (the original pointer stored before the block), even under
-  # EIGEN_MAX_ALIGN_BYTES=16; PCL then free()s such a block ("double free or corruption (out)"
-  # in RandomSampleConsensus). Declaring malloc aligned instead (EIGEN_MALLOC_ALREADY_ALIGNED)
-  # breaks Eigen's own AVX-512 GEMM, which stores packets aligned into its blocking buffers
-  # (segfault in learn/). With SSE only, our Eigen and Debian's agree on layout and allocator.
-  add_compile_options(-march=native -mno-avx)
+  set(BODYSPACE_NATIVE_FLAGS -march=native)
+else()
+  # Binaries for another x86-64 machine: both worlds at the baseline ISA.
+  set(BODYSPACE_NATIVE_FLAGS ${BODYSPACE_BASELINE_FLAGS})
 endif()
-# Eigen's default on glibc, stated because Eigen drops it under AddressSanitizer, where an ASan
-# build would again allocate unlike PCL.
-add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+add_compile_options(${BODYSPACE_NATIVE_FLAGS})
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_C_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
 
 # ---- System packages (Debian 12) -------------------------------------------------------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -73,9 +89,8 @@ target_link_libraries(bodyspace_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPAR
 
 # OpenBLAS (Debian libopenblas-openmp-dev) for learn/'s dense kernels (learn/blas.h): the
 # Levenberg-Marquardt's syrk, products and Cholesky. Its kernels are chosen at run time (AVX2,
-# AVX-512), which our SSE-only Eigen (above) cannot do; only learn/blas.cc sees its header, and it
-# is called explicitly, never through EIGEN_USE_BLAS (learn/blas.h says why). Without it learn/
-# falls back to Eigen's kernels.
+# AVX-512); only learn/blas.cc sees its header, and it is called explicitly, never through
+# EIGEN_USE_BLAS (learn/blas.h says why). Without it learn/ falls back to Eigen's kernels.
 option(BODYSPACE_OPENBLAS "Use OpenBLAS for learn/'s dense kernels when it is installed" ON)
 add_library(bodyspace_blas INTERFACE)
 if(BODYSPACE_OPENBLAS)
@@ -87,7 +102,7 @@ if(OpenBLAS_FOUND)
   target_link_libraries(bodyspace_blas INTERFACE ${OpenBLAS_LIBRARIES})
   target_compile_definitions(bodyspace_blas INTERFACE BODYSPACE_HAVE_OPENBLAS=1)
 else()
-  message(STATUS "OpenBLAS not used: learn/ runs Eigen's kernels (SSE only in this build)")
+  message(STATUS "OpenBLAS not used: learn/ runs Eigen's kernels")
 endif()
 
 # PCL exports plain variables; wrap them in one target so folders link it like the others.
@@ -100,16 +115,32 @@ target_compile_definitions(bodyspace_pcl INTERFACE ${PCL_DEFINITIONS})
 set(BODYSPACE_DATA_DIR "${CMAKE_SOURCE_DIR}/hw/data")
 
 # ---- Helpers -------------------------------------------------------------------------------
-# bodyspace_folder_library(<folder> DEPS ...): one static library per source folder from the
-# folder's *.cc files; *_command.cc files become stage executables bodyspace-<stage>.
+# bodyspace_folder_library(<folder> DEPS ... [BASELINE_DEPS ...]): one static library per source
+# folder from the folder's *.cc files; *_command.cc files become stage executables
+# bodyspace-<stage>; *_baseline.cc files (the only ones that may include PCL) become the shared
+# library bodyspace_<folder>_baseline, built for baseline x86-64 against BASELINE_DEPS only (it
+# must not reach into our native static libraries: --no-undefined checks it).
 function(bodyspace_folder_library folder)
-  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "DEPS;BASELINE_DEPS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
   file(GLOB commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cc)
+  file(GLOB baseline_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_baseline.cc)
   if(commands)
     list(REMOVE_ITEM sources ${commands})
   endif()
   set(target bodyspace_${folder})
+  if(baseline_sources)
+    list(REMOVE_ITEM sources ${baseline_sources})
+    add_library(${target}_baseline SHARED ${baseline_sources})
+    target_include_directories(${target}_baseline PRIVATE ${PROJECT_SOURCE_DIR})
+    target_compile_options(${target}_baseline PRIVATE ${BODYSPACE_BASELINE_FLAGS})
+    # Debian's PCL allocates with plain malloc; Eigen would stop assuming so under ASan.
+    target_compile_definitions(${target}_baseline PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1
+                                                          BODYSPACE_BASELINE_WORLD=1)
+    target_link_options(${target}_baseline PRIVATE -Wl,--no-undefined)
+    target_link_libraries(${target}_baseline PRIVATE ${ARG_BASELINE_DEPS})
+    list(APPEND ARG_DEPS ${target}_baseline)
+  endif()
   if(sources)
     add_library(${target} STATIC ${sources})
     target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})

@@ -6,7 +6,7 @@ ifeq ($(CI),true)
   CMAKE_ARGS += -DBODYSPACE_WERROR=ON
 endif
 
-.PHONY: all deps configure build test demo bench bench-true-arms cli-doc regress regress-quick regress-update docs \
+.PHONY: all deps configure build test test-baseline demo bench bench-true-arms cli-doc regress regress-quick regress-update docs \
         clean format
 
 all: build
@@ -25,6 +25,20 @@ build: configure
 
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) --timeout 600
+
+# The portable build in its own tree: both ISA worlds at baseline x86-64 (-DBODYSPACE_NATIVE=OFF,
+# binaries for another machine) and Eigen's own kernels instead of OpenBLAS
+# (-DBODYSPACE_OPENBLAS=OFF), then the whole suite. BASELINE_TARGETS="<targets>" builds only
+# those (say bodyspace_learn_tests) and runs the tests they hold; CI runs such a subset
+# (.ci/run says which and why).
+BASELINE_DIR     ?= build-baseline
+BASELINE_TARGETS ?=
+test-baseline: deps
+	@$(MAKE) --no-print-directory configure BUILD_DIR=$(BASELINE_DIR) \
+	  CMAKE_ARGS="$(CMAKE_ARGS) -DBODYSPACE_NATIVE=OFF -DBODYSPACE_OPENBLAS=OFF"
+	@cmake --build $(BASELINE_DIR) -j $(JOBS) $(if $(BASELINE_TARGETS),--target $(BASELINE_TARGETS))
+	@cd $(BASELINE_DIR) && ctest --output-on-failure -j $(JOBS) --timeout 600 \
+	  $(if $(BASELINE_TARGETS),-E '_NOT_BUILT|^Docs[.]')
 
 demo: build
 	@.ci/demo $(BUILD_DIR) demo_out

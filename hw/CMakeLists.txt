@@ -4,5 +4,5 @@
 find_library(TINYXML_LIBRARY tinyxml REQUIRED)
 find_path(TINYXML_INCLUDE_DIR tinyxml.h REQUIRED)
 bodyspace_folder_library(hw DEPS bodyspace_io urdfdom::urdfdom_model embree ${OpenCV_LIBS}
-                         bodyspace_pcl ${TINYXML_LIBRARY})
+                         ${TINYXML_LIBRARY})
 target_include_directories(bodyspace_hw SYSTEM PRIVATE ${TINYXML_INCLUDE_DIR})

@@ -7,6 +7,7 @@
 #include "hw/geometry.h"
 #include "hw/sim_schedule.h"
 #include "io/error.h"
+#include "io/stable_sort.h"
 
 namespace bodyspace::hw {
 namespace {
@@ -144,8 +145,8 @@ io::ReplayData SampleReplay(const std::vector<Arm>& arms, const Cell& cell, cons
       data.events.push_back(e);
     }
   }
-  std::stable_sort(events.begin(), events.end(),
-                   [](const Event& x, const Event& y) { return x.time < y.time; });
+  io::StableSort(events.begin(), events.end(),
+                 [](const Event& x, const Event& y) { return x.time < y.time; });
 
   // The simulator's grid (every keyframe and step boundary) plus the page's frame times.
   std::vector<double> grid = {0.0, schedule.makespan};

@@ -14,6 +14,7 @@
 #include "hw/reachability.h"
 #include "hw/sim_schedule.h"
 #include "hw/trajectory_timing.h"
+#include "io/stable_sort.h"
 
 namespace bodyspace::hw {
 namespace {
@@ -404,8 +405,8 @@ SimulationSummary Simulate(const Cell& cell, const io::Scene& scene, const io::P
       }
     }
   }
-  std::stable_sort(events.begin(), events.end(),
-                   [](const Event& x, const Event& y) { return x.time < y.time; });
+  io::StableSort(events.begin(), events.end(),
+                 [](const Event& x, const Event& y) { return x.time < y.time; });
 
   // ---- Joint limits, speeds and accelerations (per arm, from its samples). -------------------
   std::vector<SimViolation>& violations = report.violations;
@@ -839,8 +840,8 @@ SimulationSummary Simulate(const Cell& cell, const io::Scene& scene, const io::P
   if (!object_min.measured) object_min = io::SimClearance{};
 
   // ---- Report. ---------------------------------------------------------------------------------
-  std::stable_sort(violations.begin(), violations.end(),
-                   [](const SimViolation& x, const SimViolation& y) { return x.time < y.time; });
+  io::StableSort(violations.begin(), violations.end(),
+                 [](const SimViolation& x, const SimViolation& y) { return x.time < y.time; });
   for (int a = 0; a < num_arms; ++a) {
     io::SimArmRecord rec;
     rec.name = arm_name(a);

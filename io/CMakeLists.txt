@@ -1,6 +1,9 @@
 # io: file formats, manifests, atomic writers, the stage scaffolding. The bottom of the stack.
+# The PCD reader and writer are io's one PCL user, in pcd_baseline.cc (CMakeLists.txt: the ISA
+# firewall).
 bodyspace_folder_library(io DEPS Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11
-                         spdlog::spdlog yaml-cpp OpenSSL::Crypto SQLite::SQLite3 bodyspace_pcl ${OpenCV_LIBS})
+                         spdlog::spdlog yaml-cpp OpenSSL::Crypto SQLite::SQLite3 ${OpenCV_LIBS}
+                         BASELINE_DEPS bodyspace_pcl)
 target_compile_definitions(bodyspace_io PRIVATE
   BODYSPACE_DEFAULT_DATA_DIR="${BODYSPACE_DATA_DIR}")
 # The code version of every manifest, from `git describe` at build (not configure) time.

@@ -1,10 +1,5 @@
 #include "io/frame_format.h"
 
-#include <pcl/console/print.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-
 #include <algorithm>
 #include <cmath>
 #include <iterator>
@@ -14,8 +9,11 @@
 
 #include "io/atomic_file.h"
 #include "io/error.h"
+#include "io/isa_world.h"
 #include "io/json_fields.h"
 #include "io/manifest.h"
+#include "io/pcd_baseline.h"
+#include "io/point_cloud.h"
 
 namespace bodyspace::io {
 namespace fs = std::filesystem;
@@ -193,17 +191,18 @@ void WriteOrganisedPcd(const std::string& path, const Points3& points, int width
           path,
           "organised cloud needs width * height = " + std::to_string(width) + " * " +
               std::to_string(height) + " points, got " + std::to_string(points.rows()));
-  pcl::PointCloud<pcl::PointXYZ> cloud(static_cast<std::uint32_t>(width),
-                                       static_cast<std::uint32_t>(height));
+  CheckIsaFirewall();
+  std::vector<float> xyz(3 * static_cast<std::size_t>(points.rows()));
   bool dense = true;
   for (Eigen::Index i = 0; i < points.rows(); ++i) {
-    auto& p = cloud[static_cast<std::size_t>(i)];
-    p.getVector3fMap() = points.row(i).transpose().cast<float>();
-    dense = dense && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+    float* p = &xyz[3 * static_cast<std::size_t>(i)];
+    for (int j = 0; j < 3; ++j) p[j] = static_cast<float>(points(i, j));
+    dense = dense && std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
   }
-  cloud.is_dense = dense;
   WriteFileAtomicVia(path, [&](const fs::path& tmp) {
-    if (pcl::io::savePCDFileBinary(tmp.string(), cloud) != 0) {
+    if (baseline::WritePcdXyz(tmp.string(), xyz, static_cast<std::uint32_t>(width),
+                              static_cast<std::uint32_t>(height),
+                              dense) != baseline::PcdStatus::kOk) {
       throw Error(path + ": PCL could not write the point cloud");
     }
   });
@@ -213,36 +212,31 @@ Points3 ReadOrganisedPcd(const std::string& path, int width, int height) {
   std::error_code ec;
   Require(fs::exists(path, ec), path, "no such file");
   Require(fs::file_size(path, ec) > 0, path, "empty file, expected an organised PCD");
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  pcl::PCLPointCloud2 header;
-  pcl::PCDReader reader;
-  Require(reader.readHeader(path, header) == 0, path, "not a readable PCD file (bad header)");
-  bool has_x = false, has_y = false, has_z = false;
-  for (const auto& f : header.fields) {
-    has_x = has_x || f.name == "x";
-    has_y = has_y || f.name == "y";
-    has_z = has_z || f.name == "z";
+  CheckIsaFirewall();
+  baseline::PcdCloud cloud;
+  const baseline::PcdStatus status = baseline::ReadPcdXyz(path, &cloud);
+  // The header's size is checked before its data, as a reader that stops at the header would.
+  if (status == baseline::PcdStatus::kOk || status == baseline::PcdStatus::kBadData) {
+    Require(static_cast<int>(cloud.width) == width && static_cast<int>(cloud.height) == height,
+            path,
+            "organised cloud must be " + std::to_string(width) + " x " + std::to_string(height) +
+                " (the camera's image), got " + std::to_string(cloud.width) + " x " +
+                std::to_string(cloud.height));
   }
-  Require(has_x && has_y && has_z, path, "PCD lacks x, y, z fields");
-  Require(static_cast<int>(header.width) == width && static_cast<int>(header.height) == height,
-          path,
-          "organised cloud must be " + std::to_string(width) + " x " + std::to_string(height) +
-              " (the camera's image), got " + std::to_string(header.width) + " x " +
-              std::to_string(header.height));
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  Require(reader.read(path, cloud) == 0, path, "PCD data is truncated or malformed");
-  Require(cloud.size() == static_cast<std::size_t>(width) * static_cast<std::size_t>(height), path,
-          "PCD holds " + std::to_string(cloud.size()) + " points, its header promises " +
+  ThrowPcdStatus(path, status);
+  const std::size_t size = cloud.xyz.size() / 3;
+  Require(size == static_cast<std::size_t>(width) * static_cast<std::size_t>(height), path,
+          "PCD holds " + std::to_string(size) + " points, its header promises " +
               std::to_string(width * height));
-  Points3 out(static_cast<Eigen::Index>(cloud.size()), 3);
+  Points3 out(static_cast<Eigen::Index>(size), 3);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const auto& p = cloud[i];
+  for (std::size_t i = 0; i < size; ++i) {
+    const float x = cloud.xyz[3 * i], y = cloud.xyz[3 * i + 1], z = cloud.xyz[3 * i + 2];
     const auto row = static_cast<Eigen::Index>(i);
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
-      Require(std::abs(p.x) <= 100.0f && std::abs(p.y) <= 100.0f && std::abs(p.z) <= 100.0f, path,
+    if (std::isfinite(x) && std::isfinite(y) && std::isfinite(z)) {
+      Require(std::abs(x) <= 100.0f && std::abs(y) <= 100.0f && std::abs(z) <= 100.0f, path,
               "point " + std::to_string(i) + " is more than 100 m away (units must be metres)");
-      out.row(row) = p.getVector3fMap().cast<double>().transpose();
+      out.row(row) << x, y, z;
     } else {
       out.row(row).setConstant(nan);
     }

@@ -20,6 +20,7 @@
 #include "io/progress.h"
 #include "io/scene.h"
 #include "io/sha256.h"
+#include "io/stable_sort.h"
 
 namespace bodyspace::io {
 namespace fs = std::filesystem;
@@ -480,8 +481,8 @@ void Compare(const Baseline& baseline, const std::map<std::string, json>& now, b
       summary.rows.push_back({key, "-", Format(v), "new", "", false});
     }
   }
-  std::stable_sort(summary.rows.begin(), summary.rows.end(),
-                   [](const RegressRow& a, const RegressRow& b) { return a.failed > b.failed; });
+  io::StableSort(summary.rows.begin(), summary.rows.end(),
+                 [](const RegressRow& a, const RegressRow& b) { return a.failed > b.failed; });
 }
 
 RegressSummary RunRegress(const RegressOptions& options) {

@@ -9,6 +9,7 @@
 
 #include "io/artifact_store.h"
 #include "io/error.h"
+#include "io/isa_world.h"
 
 namespace bodyspace::io {
 namespace {
@@ -81,6 +82,8 @@ int StageMain(int argc, char** argv, const std::string& stage, const std::string
                    "tags given as inputs (default $BODYSPACE_STORE or ./.bodyspace/store; "
                    "'none' to register nothing)");
     SetSessionStore(store == "none" ? std::filesystem::path() : std::filesystem::path(store));
+    // Refuses to run when an object file's alignment assumption does not hold (io/isa_world.h).
+    CheckIsaFirewall();
     std::function<int()> run = setup(app);
     try {
       app.parse(argc, argv);

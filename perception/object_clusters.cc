@@ -1,11 +1,7 @@
 #include "perception/object_clusters.h"
 
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-#include <pcl/search/kdtree.h>
-#include <pcl/segmentation/extract_clusters.h>
-
 #include "io/error.h"
+#include "perception/pcl_baseline.h"
 
 namespace bodyspace::perception {
 
@@ -30,23 +26,14 @@ std::vector<std::vector<int>> ClusterObjectPoints(const ClusterOptions& options,
   if (!options.IsValid(&error)) throw Error("cluster options: " + error);
   std::vector<std::vector<int>> clusters;
   if (points_in_tray.rows() == 0) return clusters;
-  pcl::PointCloud<pcl::PointXYZ>::Ptr footprint(new pcl::PointCloud<pcl::PointXYZ>);
-  footprint->resize(static_cast<std::size_t>(points_in_tray.rows()));
+  CheckPclFirewall();
+  std::vector<baseline::Xyz> footprint(static_cast<std::size_t>(points_in_tray.rows()));
   for (Eigen::Index i = 0; i < points_in_tray.rows(); ++i) {
-    (*footprint)[static_cast<std::size_t>(i)] = pcl::PointXYZ(
-        static_cast<float>(points_in_tray(i, 0)), static_cast<float>(points_in_tray(i, 1)), 0.0f);
+    footprint[static_cast<std::size_t>(i)] = {static_cast<float>(points_in_tray(i, 0)),
+                                              static_cast<float>(points_in_tray(i, 1)), 0.0f};
   }
-  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-  tree->setInputCloud(footprint);
-  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
-  ec.setClusterTolerance(options.tolerance);
-  ec.setMinClusterSize(options.min_points);
-  ec.setMaxClusterSize(options.max_points);
-  ec.setSearchMethod(tree);
-  ec.setInputCloud(footprint);
-  std::vector<pcl::PointIndices> found;
-  ec.extract(found);
-  for (const auto& f : found) clusters.emplace_back(f.indices.begin(), f.indices.end());
+  clusters = baseline::EuclideanClusters(footprint, options.tolerance, options.min_points,
+                                         options.max_points);
   return clusters;
 }
 

@@ -9,6 +9,7 @@
 
 #include "hw/camera_model.h"
 #include "io/error.h"
+#include "io/stable_sort.h"
 
 namespace bodyspace::perception {
 
@@ -384,10 +385,9 @@ PerceptionSummary Perceiver::Run(const io::Points3& world_points, io::Scene* sce
 
   // 3. Poses: stands first, so that a part's top seen apart from its stand is recognised.
   t0 = std::chrono::steady_clock::now();
-  std::stable_sort(candidates.begin(), candidates.end(),
-                   [](const Candidate& a, const Candidate& b) {
-                     return a.classification.kind->IsStand() > b.classification.kind->IsStand();
-                   });
+  io::StableSort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    return a.classification.kind->IsStand() > b.classification.kind->IsStand();
+  });
   auto fit = [&](Candidate* c) {
     const io::ObjectKind& kind = *c->classification.kind;
     PlanarPose initial;

@@ -1,12 +1,6 @@
 #include "perception/pose_refinement.h"
 
-#include <pcl/common/transforms.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-#include <pcl/registration/icp.h>
-#include <pcl/registration/transformation_estimation_2D.h>
-#include <pcl/search/kdtree.h>
-
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
@@ -16,6 +10,7 @@
 
 #include "io/error.h"
 #include "perception/model_cloud.h"
+#include "perception/pcl_baseline.h"
 
 namespace bodyspace::perception {
 
@@ -60,129 +55,6 @@ bool PoseRefinementOptions::IsValid(std::string* error) const {
   }
   return true;
 }
-
-using Cloud = pcl::PointCloud<pcl::PointXYZ>;
-
-namespace {
-
-// PCL's ICP counts its iterations in a protected member; this exposes the count for the fit's
-// report.
-class CountingIcp : public pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> {
- public:
-  int iterations() const { return nr_iterations_; }
-};
-
-// Exact nearest model point by bucketing: the model cloud is fixed per kind, so its points are
-// sorted once into cubic buckets, and a query scans the buckets around it shell by shell until
-// no unscanned bucket can hold a nearer point. With surface points 1 mm apart and 2 mm buckets a
-// query near the surface reads a few dozen points, about 15 times faster than FLANN's k-d tree
-// on this model (3 us a query there, which made ICP of a stand cost 50 ms). It replaces the
-// k-d tree in ICP's correspondence search, which calls nearestKSearch(point, 1, ...) for every
-// source point; other searches go to the k-d tree of the base class.
-class BucketNearestSearch : public pcl::search::KdTree<pcl::PointXYZ> {
- public:
-  BucketNearestSearch(const Cloud::ConstPtr& cloud, float bucket, float max_radius)
-      : cloud_(cloud), bucket_(bucket) {
-    setInputCloud(cloud);  // the base's k-d tree, for anything but single nearest neighbours
-    Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
-    Eigen::Vector3f hi = -lo;
-    for (const auto& p : *cloud) {
-      lo = lo.cwiseMin(p.getVector3fMap());
-      hi = hi.cwiseMax(p.getVector3fMap());
-    }
-    origin_ = lo - Eigen::Vector3f::Constant(max_radius + bucket);
-    const Eigen::Vector3f extent = hi + Eigen::Vector3f::Constant(max_radius + bucket) - origin_;
-    for (int a = 0; a < 3; ++a) size_[a] = static_cast<int>(std::ceil(extent[a] / bucket)) + 1;
-    max_ring_ = static_cast<int>(std::ceil(max_radius / bucket)) + 1;
-    std::vector<int> count(static_cast<std::size_t>(size_[0]) * size_[1] * size_[2] + 1, 0);
-    std::vector<int> bucket_of(cloud->size());
-    for (std::size_t i = 0; i < cloud->size(); ++i) {
-      bucket_of[i] = Flat(Cell((*cloud)[i].getVector3fMap()));
-      ++count[static_cast<std::size_t>(bucket_of[i]) + 1];
-    }
-    for (std::size_t b = 1; b < count.size(); ++b) count[b] += count[b - 1];
-    start_ = count;
-    order_.resize(cloud->size());
-    for (std::size_t i = 0; i < cloud->size(); ++i) {
-      order_[static_cast<std::size_t>(count[static_cast<std::size_t>(bucket_of[i])]++)] =
-          static_cast<int>(i);
-    }
-  }
-
-  int nearestKSearch(const pcl::PointXYZ& point, int k, pcl::Indices& k_indices,
-                     std::vector<float>& k_sqr_distances) const override {
-    if (k != 1)
-      return pcl::search::KdTree<pcl::PointXYZ>::nearestKSearch(point, k, k_indices,
-                                                                k_sqr_distances);
-    const Eigen::Vector3f q = point.getVector3fMap();
-    k_indices.assign(1, 0);
-    k_sqr_distances.assign(1, std::numeric_limits<float>::max());
-    // The grid reaches max_radius beyond the model: a point outside it has no neighbour within.
-    const Eigen::Vector3f rel = q - origin_;
-    for (int a = 0; a < 3; ++a) {
-      if (!(rel[a] >= 0.0f && rel[a] < bucket_ * static_cast<float>(size_[a]))) return 0;
-    }
-    const Eigen::Vector3i c = Cell(q);
-    float best = std::numeric_limits<float>::max();
-    int best_index = -1;
-    for (int ring = 0; ring <= max_ring_; ++ring) {
-      for (int x = c.x() - ring; x <= c.x() + ring; ++x) {
-        for (int y = c.y() - ring; y <= c.y() + ring; ++y) {
-          for (int z = c.z() - ring; z <= c.z() + ring; ++z) {
-            // Only the shell of this ring: the inside was read before.
-            if (std::max({std::abs(x - c.x()), std::abs(y - c.y()), std::abs(z - c.z())}) != ring)
-              continue;
-            if (x < 0 || y < 0 || z < 0 || x >= size_[0] || y >= size_[1] || z >= size_[2])
-              continue;
-            const int b = Flat(Eigen::Vector3i(x, y, z));
-            for (int j = start_[static_cast<std::size_t>(b)];
-                 j < start_[static_cast<std::size_t>(b) + 1]; ++j) {
-              const int i = order_[static_cast<std::size_t>(j)];
-              const float d =
-                  ((*cloud_)[static_cast<std::size_t>(i)].getVector3fMap() - q).squaredNorm();
-              if (d < best) {
-                best = d;
-                best_index = i;
-              }
-            }
-          }
-        }
-      }
-      // Every point not yet read lies beyond the scanned cube's faces.
-      const Eigen::Vector3f lo =
-          origin_ + bucket_ * (c - Eigen::Vector3i::Constant(ring)).cast<float>();
-      const Eigen::Vector3f hi =
-          lo + Eigen::Vector3f::Constant(bucket_ * static_cast<float>(2 * ring + 1));
-      const float margin = std::min((q - lo).minCoeff(), (hi - q).minCoeff());
-      if (best_index >= 0 && margin > 0.0f && best <= margin * margin) break;
-    }
-    if (best_index < 0) return 0;
-    k_indices[0] = best_index;
-    k_sqr_distances[0] = best;
-    return 1;
-  }
-
- private:
-  Eigen::Vector3i Cell(const Eigen::Vector3f& p) const {
-    Eigen::Vector3i c;
-    for (int a = 0; a < 3; ++a) {
-      c[a] =
-          std::clamp(static_cast<int>(std::floor((p[a] - origin_[a]) / bucket_)), 0, size_[a] - 1);
-    }
-    return c;
-  }
-  int Flat(const Eigen::Vector3i& c) const { return (c.x() * size_[1] + c.y()) * size_[2] + c.z(); }
-
-  Cloud::ConstPtr cloud_;
-  float bucket_;
-  Eigen::Vector3f origin_;
-  int size_[3] = {1, 1, 1};
-  int max_ring_ = 1;
-  std::vector<int> start_;  // bucket b holds order_[start_[b] .. start_[b + 1])
-  std::vector<int> order_;
-};
-
-}  // namespace
 
 Eigen::Vector2d RefineCylinderCentre(const PoseRefinementOptions& options, double radius,
                                      double height, const io::Points3& points,
@@ -300,8 +172,9 @@ Eigen::Vector3f ModelNormal(const io::ObjectKind& kind, const Eigen::Vector3d& p
 
 struct PoseRefiner::Impl {
   struct Model {
-    Cloud::Ptr cloud;
-    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree;
+    // The cloud and its nearest-point search live in perception's baseline library, with PCL.
+    std::shared_ptr<baseline::IcpModel> icp;
+    std::vector<Eigen::Vector3f> points;   // the same cloud, for the fit's residuals
     std::vector<Eigen::Vector3f> normals;  // per model point
   };
   std::map<std::string, Model> models;
@@ -311,17 +184,18 @@ PoseRefiner::PoseRefiner(const io::Catalogue& catalogue, const PoseRefinementOpt
     : impl_(std::make_unique<Impl>()), options_(options) {
   std::string error;
   if (!options_.IsValid(&error)) throw Error("pose refinement options: " + error);
+  CheckPclFirewall();
   for (const io::ObjectKind& kind : catalogue.kinds) {
     const io::Points3 surface = SampleModelSurface(kind, options_.model_spacing);
     Impl::Model m;
-    m.cloud.reset(new Cloud);
-    m.cloud->resize(static_cast<std::size_t>(surface.rows()));
+    std::vector<baseline::Xyz> cloud(static_cast<std::size_t>(surface.rows()));
+    m.points.reserve(cloud.size());
     for (Eigen::Index i = 0; i < surface.rows(); ++i) {
-      (*m.cloud)[static_cast<std::size_t>(i)].getVector3fMap() =
-          surface.row(i).transpose().cast<float>();
+      m.points.push_back(surface.row(i).transpose().cast<float>());
+      cloud[static_cast<std::size_t>(i)] = {m.points.back().x(), m.points.back().y(),
+                                            m.points.back().z()};
     }
-    m.tree.reset(
-        new BucketNearestSearch(m.cloud, 0.002f, static_cast<float>(options_.max_correspondence)));
+    m.icp = baseline::MakeIcpModel(cloud, 0.002f, static_cast<float>(options_.max_correspondence));
     m.normals.reserve(static_cast<std::size_t>(surface.rows()));
     for (Eigen::Index i = 0; i < surface.rows(); ++i) {
       m.normals.push_back(ModelNormal(kind, surface.row(i).transpose()));
@@ -371,58 +245,41 @@ PoseFit PoseRefiner::Refine(const io::ObjectKind& kind, const io::Points3& point
   const std::size_t stride =
       (in_guess_frame.size() + static_cast<std::size_t>(options_.max_source_points) - 1) /
       static_cast<std::size_t>(options_.max_source_points);
-  Cloud::Ptr source(new Cloud);
+  std::vector<baseline::Xyz> source;
   for (std::size_t k = 0; k < in_guess_frame.size(); k += std::max<std::size_t>(1, stride)) {
     const Eigen::Vector3f& p = in_guess_frame[k];
-    source->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    source.push_back({p.x(), p.y(), p.z()});
   }
   PoseFit fit;
   fit.pose = initial;
-  fit.source_points = static_cast<int>(source->size());
-  if (source->size() < 3) return fit;
+  fit.source_points = static_cast<int>(source.size());
+  if (source.size() < 3) return fit;
 
-  CountingIcp icp;
-  icp.setTransformationEstimation(
-      pcl::registration::TransformationEstimation2D<pcl::PointXYZ, pcl::PointXYZ>::Ptr(
-          new pcl::registration::TransformationEstimation2D<pcl::PointXYZ, pcl::PointXYZ>));
-  icp.setInputSource(source);
-  icp.setInputTarget(model.cloud);
-  icp.setSearchMethodTarget(model.tree, true);
-  icp.setMaximumIterations(options_.max_iterations);
-  icp.setTransformationEpsilon(options_.transformation_epsilon);
-  icp.setTransformationRotationEpsilon(options_.rotation_epsilon);
-  icp.setEuclideanFitnessEpsilon(1e-14);
-  Cloud aligned;
-  icp.setMaxCorrespondenceDistance(options_.max_correspondence);
-  icp.align(aligned);
-  fit.iterations = icp.iterations();
-  Eigen::Matrix4f t = icp.getFinalTransformation();
-  icp.setMaxCorrespondenceDistance(options_.final_correspondence);
-  icp.align(aligned, t);
-  fit.iterations += icp.iterations();
-  fit.converged = icp.hasConverged();
-  t = icp.getFinalTransformation();
+  const baseline::IcpOutcome icp = baseline::AlignIcp(
+      *model.icp, source,
+      {options_.max_iterations, options_.transformation_epsilon, options_.rotation_epsilon,
+       options_.max_correspondence, options_.final_correspondence});
+  fit.iterations = icp.iterations;
+  fit.converged = icp.converged != 0;
+  Eigen::Matrix4f t = Eigen::Map<const Eigen::Matrix4f>(icp.transform);
   // Point-to-point ICP slides along a dense surface by a fraction of the remaining error per
   // iteration and stops when a step is small, not when the error is: on stands that left yaw
   // errors several frames of averaging did not shrink. A few Gauss-Newton steps of the
   // point-to-plane error over the final correspondences converge to the least-squares pose.
   if (!cylinder) {
     const double limit2 = options_.final_correspondence * options_.final_correspondence;
-    std::vector<int> k_index(1);
-    std::vector<float> k_d2(1);
     for (int it = 0; it < options_.plane_iterations; ++it) {
       Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
       Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
       int used = 0;
-      for (const auto& p : *source) {
+      for (const baseline::Xyz& p : source) {
         const Eigen::Vector3f a =
-            t.topLeftCorner<3, 3>() * p.getVector3fMap() + t.block<3, 1>(0, 3);
-        pcl::PointXYZ ap(a.x(), a.y(), a.z());
-        if (model.tree->nearestKSearch(ap, 1, k_index, k_d2) < 1 || k_d2[0] > limit2) continue;
-        const Eigen::Vector3d n =
-            model.normals[static_cast<std::size_t>(k_index[0])].cast<double>();
-        const Eigen::Vector3d q =
-            (*model.cloud)[static_cast<std::size_t>(k_index[0])].getVector3fMap().cast<double>();
+            t.topLeftCorner<3, 3>() * Eigen::Vector3f(p.x, p.y, p.z) + t.block<3, 1>(0, 3);
+        float d2 = 0.0f;
+        const int k = baseline::NearestModelPoint(*model.icp, {a.x(), a.y(), a.z()}, &d2);
+        if (k < 0 || d2 > limit2) continue;
+        const Eigen::Vector3d n = model.normals[static_cast<std::size_t>(k)].cast<double>();
+        const Eigen::Vector3d q = model.points[static_cast<std::size_t>(k)].cast<double>();
         const Eigen::Vector3d ad = a.cast<double>();
         const Eigen::Vector3d row(n.x(), n.y(), n.y() * ad.x() - n.x() * ad.y());
         normal += row * row.transpose();
@@ -440,8 +297,8 @@ PoseFit PoseRefiner::Refine(const io::ObjectKind& kind, const io::Points3& point
       t = update * t;
       if (step.head<2>().norm() < 1e-6 && std::abs(step.z()) < 1e-5) break;
     }
-    pcl::transformPointCloud(*source, aligned, t);
   }
+  std::vector<baseline::Xyz> aligned = baseline::TransformPoints(source, t.data());
 
   // t maps the observation (in the guess's frame) onto the model: the object sits at t^-1.
   const Eigen::Matrix4d object = t.cast<double>().inverse();
@@ -459,32 +316,31 @@ PoseFit PoseRefiner::Refine(const io::ObjectKind& kind, const io::Points3& point
         c * (fit.pose.xy.x() - initial.xy.x()) + s * (fit.pose.xy.y() - initial.xy.y()),
         -s * (fit.pose.xy.x() - initial.xy.x()) + c * (fit.pose.xy.y() - initial.xy.y()));
     for (std::size_t k = 0; k < aligned.size(); ++k) {
-      aligned[k].x = (*source)[k].x - static_cast<float>(shift.x());
-      aligned[k].y = (*source)[k].y - static_cast<float>(shift.y());
-      aligned[k].z = (*source)[k].z;
+      aligned[k].x = source[k].x - static_cast<float>(shift.x());
+      aligned[k].y = source[k].y - static_cast<float>(shift.y());
+      aligned[k].z = source[k].z;
     }
   }
 
   // Fit quality against the model, and (without the centre fit's own) the point-to-plane
   // normal equations at the solution: residual n . (p - q) of each inlier p against its nearest
   // model point q, Jacobian in (x, y, yaw) of the model frame (n_x, n_y, n . (-p_y, p_x, 0)).
-  std::vector<int> nn(1);
-  std::vector<float> d2(1);
   double sum = 0.0;
   int inliers = 0;
   const double limit2 = options_.final_correspondence * options_.final_correspondence;
   Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
   double plane_sum = 0.0;
   int constraining = 0, walls = 0;
-  for (const auto& p : aligned) {
-    if (model.tree->nearestKSearch(p, 1, nn, d2) < 1) continue;
-    if (d2[0] <= limit2) {
-      sum += d2[0];
+  for (const baseline::Xyz& p : aligned) {
+    float d2 = 0.0f;
+    const int k = baseline::NearestModelPoint(*model.icp, p, &d2);
+    if (k < 0) continue;
+    if (d2 <= limit2) {
+      sum += d2;
       ++inliers;
-      const Eigen::Vector3d n = model.normals[static_cast<std::size_t>(nn[0])].cast<double>();
-      const Eigen::Vector3d q =
-          (*model.cloud)[static_cast<std::size_t>(nn[0])].getVector3fMap().cast<double>();
-      const Eigen::Vector3d a = p.getVector3fMap().cast<double>();
+      const Eigen::Vector3d n = model.normals[static_cast<std::size_t>(k)].cast<double>();
+      const Eigen::Vector3d q = model.points[static_cast<std::size_t>(k)].cast<double>();
+      const Eigen::Vector3d a = Eigen::Vector3f(p.x, p.y, p.z).cast<double>();
       const Eigen::Vector3d row(n.x(), n.y(), cylinder ? 0.0 : n.y() * a.x() - n.x() * a.y());
       const double r = n.dot(a - q);
       plane_sum += r * r;

@@ -1,29 +1,13 @@
 #include "perception/tray_extraction.h"
 
-#include <pcl/ModelCoefficients.h>
-#include <pcl/PointIndices.h>
-#include <pcl/common/centroid.h>
-#include <pcl/common/eigen.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-#include <pcl/sample_consensus/method_types.h>
-#include <pcl/sample_consensus/model_types.h>
-#include <pcl/segmentation/sac_segmentation.h>
-
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "io/error.h"
+#include "perception/pcl_baseline.h"
 
 namespace bodyspace::perception {
-
-// Debian's PCL is built for baseline x86-64, where Eigen allocates with plain malloc and free.
-// PCL frees blocks that our code allocated and the reverse, so our Eigen must allocate the
-// same way: no AVX (which needs Eigen's handmade aligned malloc), see CMakeLists.txt. The heap
-// broke inside PCL's RANSAC when it did not.
-static_assert(EIGEN_DEFAULT_ALIGN_BYTES <= 16 && EIGEN_MALLOC_ALREADY_ALIGNED,
-              "Eigen must allocate with plain malloc to share the heap with Debian's PCL");
 
 bool TrayExtractionOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& field, double value, const std::string& rule) {
@@ -94,38 +78,27 @@ TrayExtraction ExtractObjectPoints(const TrayExtractionOptions& options,
 
   // RANSAC on a regular subsample: the tray is most of the view, so a fraction of its points
   // fixes the plane as well as all of them, at a fraction of the cost.
-  pcl::PointCloud<pcl::PointXYZ>::Ptr sample(new pcl::PointCloud<pcl::PointXYZ>);
+  CheckPclFirewall();
+  std::vector<baseline::Xyz> sample;
   const std::size_t stride =
       cropped.size() / static_cast<std::size_t>(options.ransac_stride) >= 1000
           ? static_cast<std::size_t>(options.ransac_stride)
           : 1;
   for (std::size_t i = 0; i < cropped.size(); i += stride) {
-    sample->push_back(pcl::PointXYZ(static_cast<float>(cropped[i].x()),
-                                    static_cast<float>(cropped[i].y()),
-                                    static_cast<float>(cropped[i].z())));
+    sample.push_back({static_cast<float>(cropped[i].x()), static_cast<float>(cropped[i].y()),
+                      static_cast<float>(cropped[i].z())});
   }
-  pcl::SACSegmentation<pcl::PointXYZ> seg;
-  seg.setOptimizeCoefficients(true);
-  seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
-  seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setAxis(Eigen::Vector3f::UnitZ());
-  seg.setEpsAngle(options.max_tilt);
-  seg.setDistanceThreshold(options.ransac_threshold);
-  seg.setMaxIterations(options.ransac_iterations);
-  seg.setInputCloud(sample);
-  pcl::PointIndices inliers;
-  pcl::ModelCoefficients coefficients;
-  seg.segment(inliers, coefficients);
-  Require(!inliers.indices.empty() && coefficients.values.size() == 4, "point cloud",
+  Eigen::Vector4d c;
+  const int inliers = baseline::RansacPlane(
+      sample, {options.max_tilt, options.ransac_threshold, options.ransac_iterations}, c.data());
+  Require(inliers > 0, "point cloud",
           "no tray plane found within " + std::to_string(options.max_tilt * 180.0 / M_PI) +
               " deg of horizontal");
-  Eigen::Vector4d c(coefficients.values[0], coefficients.values[1], coefficients.values[2],
-                    coefficients.values[3]);
   c /= c.head<3>().norm();
   if (c.z() < 0.0) c = -c;
   TrayPlane& plane = out.plane;
   plane.coefficients = c;
-  plane.inliers = static_cast<int>(inliers.indices.size());
+  plane.inliers = inliers;
 
   // Refit and spread. RANSAC's plane comes from three points and PCL's refinement uses only
   // the points within the RANSAC threshold (about 2 sigma of the Kinect's noise here), which
@@ -135,26 +108,23 @@ TrayExtraction ExtractObjectPoints(const TrayExtractionOptions& options,
   // absolute deviation would be biased: the Kinect's depth is quantised in steps of 2-3 mm,
   // comparable to its noise, so the residuals take few distinct values.)
   double band = 3.0 * options.ransac_threshold;
-  pcl::Indices near;
+  std::vector<int> near;
   for (int round = 0; round < 3; ++round) {
     near.clear();
     double sum2 = 0.0;
-    for (std::size_t i = 0; i < sample->size(); ++i) {
-      const double r = c.head<3>().dot((*sample)[i].getVector3fMap().cast<double>()) + c.w();
+    for (std::size_t i = 0; i < sample.size(); ++i) {
+      const Eigen::Vector3d p(sample[i].x, sample[i].y, sample[i].z);
+      const double r = c.head<3>().dot(p) + c.w();
       if (std::abs(r) > band) continue;
       near.push_back(static_cast<int>(i));
       sum2 += r * r;
     }
     Require(near.size() >= 3, "point cloud", "too few points on the tray plane");
     plane.sigma = std::sqrt(sum2 / static_cast<double>(near.size()));
-    Eigen::Matrix3d covariance;
-    Eigen::Vector4d centroid;
-    pcl::computeMeanAndCovarianceMatrix(*sample, near, covariance, centroid);
-    double eigenvalue = 0.0;
-    Eigen::Vector3d normal;
-    pcl::eigen33(covariance, eigenvalue, normal);
+    Eigen::Vector3d normal, centroid;
+    baseline::PlaneLeastSquares(sample, near, normal.data(), centroid.data());
     if (normal.z() < 0.0) normal = -normal;
-    c << normal, -normal.dot(centroid.head<3>());
+    c << normal, -normal.dot(centroid);
     band = std::max(3.0 * plane.sigma, 1e-6);
   }
   plane.coefficients = c;

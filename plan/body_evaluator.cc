@@ -69,10 +69,21 @@ void BodyEvaluator::Evaluate(const Eigen::Matrix<double, 6, 1>& q, Eigen::Vector
 }
 
 Eigen::VectorXd BodyEvaluator::Outputs(const Eigen::Matrix<double, 6, 1>& q) {
-  Eigen::VectorXd out;
-  Eigen::Matrix<double, Eigen::Dynamic, 6> jac;
-  Evaluate(q, &out, &jac);
-  return out;
+  // The activations alone: the same arithmetic as Evaluate's (the Jacobian never feeds back into
+  // them), at a sixth of its cost. PMP records the path's TCP with it at every step.
+  for (std::size_t i = 0; i < layers_.size(); ++i) {
+    Layer& l = layers_[i];
+    if (i == 0) {
+      l.a.noalias() = l.w * q;
+    } else {
+      l.a.noalias() = l.w * layers_[i - 1].a;
+    }
+    l.a += l.b;
+    if (l.tanh) {
+      for (Eigen::Index u = 0; u < l.a.size(); ++u) l.a[u] = std::tanh(l.a[u]);
+    }
+  }
+  return layers_.back().a;
 }
 
 }  // namespace bodyspace::plan

@@ -7,6 +7,7 @@
 
 #include "hw/sim_program_builder.h"
 #include "io/error.h"
+#include "io/stable_sort.h"
 
 namespace bodyspace::plan {
 
@@ -167,10 +168,10 @@ std::vector<int> PreferredHoles(EngineeredCell& cell, int a, int part,
     return (cell.holes()[h].geometry.top.head<2>() - p.grasp.head<2>()).norm();
   };
   auto by_distance = [&](std::vector<int>* v) {
-    std::stable_sort(v->begin(), v->end(), [&](int x, int y) { return distance(x) < distance(y); });
+    io::StableSort(v->begin(), v->end(), [&](int x, int y) { return distance(x) < distance(y); });
   };
-  std::stable_sort(started.begin(), started.end(),
-                   [](const auto& x, const auto& y) { return x.first > y.first; });
+  io::StableSort(started.begin(), started.end(),
+                 [](const auto& x, const auto& y) { return x.first > y.first; });
   std::vector<int> out;
   for (auto& [n_taken, usable] : started) {
     by_distance(&usable);
@@ -238,8 +239,8 @@ PlanResult EngineeredPlanner::Solve(const AssemblyProblem& problem) {
     ++remaining[parts[p].kind->name];
   }
   auto sort_queue = [&](int a) {
-    std::stable_sort(queue[a].begin(), queue[a].end(),
-                     [&](int x, int y) { return station_distance(a, x) < station_distance(a, y); });
+    io::StableSort(queue[a].begin(), queue[a].end(),
+                   [&](int x, int y) { return station_distance(a, x) < station_distance(a, y); });
   };
   for (int a = 0; a < n; ++a) sort_queue(a);
 

@@ -9,6 +9,7 @@
 
 #include "hw/world.h"
 #include "io/error.h"
+#include "io/stable_sort.h"
 #include "io/statistics.h"
 #include "learn/space_objects.h"
 #include "plan/cycle_schedule.h"
@@ -1016,8 +1017,8 @@ class Session {
       add(s, remaining - open_in_started >= size ? &out : fallback);
     }
     if (options_.holes_by_reward) {
-      std::stable_sort(out.begin(), out.end(),
-                       [&](int x, int y) { return holes_[x].reward[a] > holes_[y].reward[a]; });
+      io::StableSort(out.begin(), out.end(),
+                     [&](int x, int y) { return holes_[x].reward[a] > holes_[y].reward[a]; });
     }
     return out;
   }

@@ -17,6 +17,14 @@
 #include "io/atomic_file.h"
 #include "io/error.h"
 
+// Orocos KDL is a baseline x86-64 library with Eigen inside (CMakeLists.txt: the ISA firewall).
+// This file uses it only through its out-of-line constructors and destructors, so KDL's Eigen heap
+// blocks are allocated and freed by KDL's own (baseline) Eigen; the one Eigen type handed to it,
+// the LMA solver's weights by reference, has the same layout in both worlds.
+static_assert(sizeof(Eigen::Matrix<double, 6, 1>) == 48 &&
+                  alignof(Eigen::Matrix<double, 6, 1>) <= 16,
+              "KDL's Matrix<double, 6, 1> must have its baseline layout");
+
 namespace bodyspace::plan {
 namespace {
 

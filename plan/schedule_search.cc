@@ -9,6 +9,8 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "io/stable_sort.h"
+
 namespace bodyspace::plan {
 
 bool LookAheadOptions::IsValid(std::string* error) const {
@@ -44,8 +46,8 @@ std::vector<int> HoleTiers(const CycleModel& model) {
   }
   std::vector<int> stands(model.stands.size());
   std::iota(stands.begin(), stands.end(), 0);
-  std::stable_sort(stands.begin(), stands.end(),
-                   [&](int x, int y) { return free_of_stand[x].size() < free_of_stand[y].size(); });
+  io::StableSort(stands.begin(), stands.end(),
+                 [&](int x, int y) { return free_of_stand[x].size() < free_of_stand[y].size(); });
   std::vector<int> tier(model.holes.size(), 1);
   for (int s : stands) {
     if (free_of_stand[s].empty()) continue;

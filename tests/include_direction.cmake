@@ -24,6 +24,25 @@ foreach(folder IN LISTS folders)
   foreach(source IN LISTS sources)
     math(EXPR checked "${checked} + 1")
     file(STRINGS "${SOURCE_DIR}/${source}" includes REGEX "^#include \"[a-z_]+/")
+    # The ISA firewall (CMakeLists.txt): PCL only in *_baseline.cc files, built at baseline x86-64,
+    # and their headers free of Eigen, whose types are laid out differently in the two worlds.
+    file(STRINGS "${SOURCE_DIR}/${source}" pcl_includes REGEX "^#include <pcl/")
+    if(pcl_includes AND NOT source MATCHES "_baseline\\.cc$")
+      list(APPEND violations "${source} includes PCL: only *_baseline.cc files may (the ISA firewall)")
+    endif()
+    if(source MATCHES "_baseline\\.h$")
+      file(STRINGS "${SOURCE_DIR}/${source}" eigen_includes REGEX "^#include <(Eigen|pcl)/")
+      if(eigen_includes)
+        list(APPEND violations "${source} includes Eigen or PCL: a *_baseline.h passes PODs only")
+      endif()
+    endif()
+    # libstdc++ 12's temporary buffer ignores over-alignment (io/stable_sort.h): with AVX a stable
+    # sort of a struct holding a fixed-size Eigen member faults.
+    file(STRINGS "${SOURCE_DIR}/${source}" unaligned_sorts
+         REGEX "std::(stable_sort|stable_partition|inplace_merge)\\(")
+    if(unaligned_sorts AND NOT source STREQUAL "io/stable_sort.h")
+      list(APPEND violations "${source} calls std::stable_sort & co.: use io::StableSort")
+    endif()
     foreach(line IN LISTS includes)
       string(REGEX REPLACE "^#include \"([a-z_]+)/.*" "\\1" target "${line}")
       if(NOT target IN_LIST folders)

@@ -25,9 +25,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 
+#include "io/isa_world.h"
 #include "learn/blas.h"
 #include "learn/body_training.h"
 #include "learn/lm_solver.h"
@@ -83,7 +86,7 @@ learn::MlpShape PaperShape(int outputs) {
 
 // One syrk of an m x n matrix, the reference of the epoch floor, by every route this machine
 // offers, so that the floor is measured against the fastest: Eigen's rankUpdate of the whole
-// stored matrix (what a textbook LM does; single-threaded in Eigen, SSE only in this build), the
+// stored matrix (what a textbook LM does; single-threaded in Eigen), the
 // same split over the threads by rows with the kernel learn/ uses (learn/blas.h), and, with
 // OpenBLAS, its own multi-threaded dsyrk of the whole stored matrix.
 struct SyrkTimes {
@@ -170,11 +173,53 @@ std::string Load() {
   return text;
 }
 
+// The machine's double-precision peak, estimated as cores x clock x FLOPs per cycle for the
+// widest ISA the CPU reports, assuming two FMA pipes at full vector width (AVX-512 32, AVX2 +
+// FMA 16, AVX 8, SSE2 4 FLOPs per cycle and core) and the clock /proc/cpuinfo states (a VM's
+// nominal clock; boost would raise the real peak).
+struct Peak {
+  double gflops = 0, ghz = 0;
+  int cores = 0, flops_per_cycle = 0;
+  std::string isa = "unknown";
+};
+Peak EstimatePeak(int cores) {
+  Peak p;
+  p.cores = cores;
+  std::ifstream in("/proc/cpuinfo");
+  std::string line, flags;
+  while (std::getline(in, line)) {
+    if (p.ghz == 0 && line.rfind("cpu MHz", 0) == 0) {
+      p.ghz = std::atof(line.substr(line.find(':') + 1).c_str()) * 1e-3;
+    }
+    if (flags.empty() && line.rfind("flags", 0) == 0) flags = line + " ";
+  }
+  auto has = [&](const char* flag) {
+    return flags.find(" " + std::string(flag) + " ") != std::string::npos;
+  };
+  if (has("avx512f")) {
+    p.isa = "AVX-512", p.flops_per_cycle = 32;
+  } else if (has("avx2") && has("fma")) {
+    p.isa = "AVX2+FMA", p.flops_per_cycle = 16;
+  } else if (has("avx")) {
+    p.isa = "AVX", p.flops_per_cycle = 8;
+  } else {
+    p.isa = "SSE2", p.flops_per_cycle = 4;
+  }
+  p.gflops = cores * p.ghz * p.flops_per_cycle;
+  return p;
+}
+
 void EpochSection() {
   const int threads = g_flags.threads > 0 ? g_flags.threads : omp_get_max_threads();
   std::printf("== epoch vs syrk (%d threads, %d samples; %s) ==\n", threads, g_flags.samples,
               Load().c_str());
-  std::printf("learn/ dense kernels: %s\n", learn::DenseKernelsName().c_str());
+  std::printf("learn/ dense kernels: %s; learn/ compiled for %d-bit vectors\n",
+              learn::DenseKernelsName().c_str(), BODYSPACE_VECTOR_BITS);
+  const Peak peak = EstimatePeak(threads);
+  std::printf(
+      "peak (assumed): %d cores x %.2f GHz (/proc/cpuinfo) x %d FLOP/cycle (%s, two FMA pipes "
+      "at full width) = %.1f GFLOP/s double precision\n",
+      peak.cores, peak.ghz, peak.flops_per_cycle, peak.isa.c_str(), peak.gflops);
   for (int outputs : {3, 6}) {
     if (g_flags.outputs > 0 && outputs != g_flags.outputs) continue;
     const Problem p = MakeProblem(g_flags.samples, 1000, outputs, 7);
@@ -209,15 +254,27 @@ void EpochSection() {
       std::printf(", OpenBLAS %d-thread %.3f s", threads, actual.openblas_s);
     }
     std::printf(
-        "\n  RATIO epoch / fastest syrk (%s) = %.3f (floor <= 1.25); epoch / Eigen = %.3f\n",
+        "\n  RATIO epoch / fastest syrk (%s) = %.3f (wall; the floor is on CPU time, below); epoch "
+        "/ Eigen = %.3f\n",
         actual.FastestName(), epoch / actual.Fastest(), epoch / actual.eigen_s);
     // Threads waiting at a barrier spin, so CPU time counts them as busy: the share is an upper
     // bound of the cores the measurement really had.
     std::printf(
-        "  CPU time: epoch %.3f s, fastest syrk %.3f s -> ratio %.3f (CPU / (wall x threads): "
+        "  CPU time: epoch %.3f s, fastest syrk %.3f s -> RATIO %.3f (floor <= 1.1; CPU / (wall x "
+        "threads): "
         "epoch %.2f, syrk %.2f)\n",
         epoch_cpu, actual.FastestCpu(), epoch_cpu / actual.FastestCpu(),
         epoch_cpu / (epoch * threads), actual.FastestCpu() / (actual.Fastest() * threads));
+    // Linearize counted as the J^T J it forms, m n (n + 1) FLOPs (the syrk reference's count;
+    // the output layer's block structure lets linearize do fewer, so this overstates its FLOPs
+    // and states what the epoch floor compares).
+    const double jtj_gflop = static_cast<double>(m) * n * (n + 1) * 1e-9;
+    const double linearize_s = s.linearize_s / s.epochs;
+    std::printf(
+        "  GFLOP/s (J^T J-equivalent, %.1f GFLOP): linearize %.1f = %.0f%% of peak; fastest syrk "
+        "%.1f = %.0f%% of peak\n",
+        jtj_gflop, jtj_gflop / linearize_s, 100.0 * jtj_gflop / linearize_s / peak.gflops,
+        jtj_gflop / actual.Fastest(), 100.0 * jtj_gflop / actual.Fastest() / peak.gflops);
     if (n != 1703) {
       const SyrkTimes stated = TimeSyrk(m, 1703, threads);
       std::printf(
@@ -308,13 +365,13 @@ void CeresSection() {
     pclose(pipe);
   }
   if (ceres_s > 0) {
-    std::printf("RATIO Ceres / bodyspace time to %.2f mm = %.2f (floor >= 3; %s)\n",
+    std::printf("RATIO Ceres / bodyspace time to %.2f mm = %.2f (wall; %s)\n",
                 g_flags.ceres_target_mm, ceres_s / ours_s, Load().c_str());
     // Ceres forms J^T J and factorises on one thread, bodyspace on all of them: the CPU ratio is
     // the work ratio, the wall ratio what a user waits.
     if (ceres_cpu_s > 0) {
-      std::printf("  CPU time: Ceres %.2f s, bodyspace %.2f s -> ratio %.2f\n", ceres_cpu_s,
-                  ours_cpu_s, ceres_cpu_s / ours_cpu_s);
+      std::printf("  CPU time: Ceres %.2f s, bodyspace %.2f s -> RATIO %.2f (floor >= 4)\n",
+                  ceres_cpu_s, ours_cpu_s, ceres_cpu_s / ours_cpu_s);
     }
   } else {
     std::printf("no Ceres result (is libceres-dev installed and %s built?)\n", helper.c_str());
