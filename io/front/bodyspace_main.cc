@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -61,6 +62,24 @@ int Usage(const fs::path& dir, std::ostream& os) {
   return 0;
 }
 
+// OpenBLAS 0.3.21 (Debian 12) does not know AMD's Zen 4 and Zen 5 and runs its AVX2 (Haswell)
+// kernels there although they execute AVX-512; on the Zen 5 build machine the body model's J^T J
+// costs 35 % less CPU time with its SkylakeX kernels. It chooses once, in its library constructor,
+// from OPENBLAS_CORETYPE, before any code of a stage runs: so the front names the AVX-512 kernels
+// for the stage it starts when the CPU has everything they use and the user chose none
+// (learn::DenseKernelsName() reports the kernels in use). Results then depend on the kernels, as
+// they do on the machine.
+void PreferAvx512BlasKernels() {
+#if defined(__x86_64__)
+  if (std::getenv("OPENBLAS_CORETYPE") != nullptr) return;
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") &&
+      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512vl")) {
+    ::setenv("OPENBLAS_CORETYPE", "SkylakeX", 0);
+  }
+#endif
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -72,7 +91,8 @@ int main(int argc, char** argv) {
   const std::string stage = argv[1];
   if (stage == "-h" || stage == "--help" || stage == "help") return Usage(dir, std::cout);
   if (stage == "--version") {
-    std::cout << "bodyspace " << BODYSPACE_PROJECT_VERSION << "-" << bodyspace::io::CodeVersion() << "\n";
+    std::cout << "bodyspace " << BODYSPACE_PROJECT_VERSION << "-" << bodyspace::io::CodeVersion()
+              << "\n";
     return 0;
   }
   const fs::path exe = dir / (kPrefix + stage);
@@ -86,6 +106,7 @@ int main(int argc, char** argv) {
   args.push_back(exe_str.data());
   for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
   args.push_back(nullptr);
+  PreferAvx512BlasKernels();
   ::execv(exe_str.c_str(), args.data());
   std::cerr << "bodyspace: error: cannot run " << exe_str << ": " << std::strerror(errno) << "\n";
   return 1;
