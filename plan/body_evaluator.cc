@@ -6,6 +6,13 @@
 
 namespace bodyspace::plan {
 
+namespace {
+// tanh(x) = 1 - 2 / (exp(2x) + 1) through Eigen's vectorised exp: the units of a layer at the
+// vector width, where std::tanh costs as much as the layer's products. Absolute error a few
+// 1e-16; exp's overflow and underflow give the right limits +-1.
+void TanhInPlace(Eigen::VectorXd* a) { a->array() = 1.0 - 2.0 / ((2.0 * a->array()).exp() + 1.0); }
+}  // namespace
+
 BodyEvaluator::BodyEvaluator(const learn::BodyModel& model) {
   if (model.empty() || model.num_inputs() != 6) {
     throw Error("body model" + (model.arm().empty() ? std::string() : " of " + model.arm()) +
@@ -57,11 +64,8 @@ void BodyEvaluator::Evaluate(const Eigen::Matrix<double, 6, 1>& q, Eigen::Vector
       l.d.noalias() = l.w * prev.d;
     }
     if (l.tanh) {
-      for (Eigen::Index u = 0; u < l.a.size(); ++u) {
-        const double t = std::tanh(l.a[u]);
-        l.a[u] = t;
-        l.d.row(u) *= 1.0 - t * t;
-      }
+      TanhInPlace(&l.a);
+      l.d.array().colwise() *= 1.0 - l.a.array().square();
     }
   }
   *outputs = layers_.back().a;
@@ -79,9 +83,7 @@ Eigen::VectorXd BodyEvaluator::Outputs(const Eigen::Matrix<double, 6, 1>& q) {
       l.a.noalias() = l.w * layers_[i - 1].a;
     }
     l.a += l.b;
-    if (l.tanh) {
-      for (Eigen::Index u = 0; u < l.a.size(); ++u) l.a[u] = std::tanh(l.a[u]);
-    }
+    if (l.tanh) TanhInPlace(&l.a);
   }
   return layers_.back().a;
 }
