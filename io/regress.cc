@@ -223,11 +223,8 @@ BaselineEntry DefaultEntry(const std::string& key, const json& value) {
     return e;
   }
   if (step == "calibrate" && count) {
-    // The calibration's Levenberg-Marquardt (Eigen's MINPACK port) stops on a tolerance, so its
-    // evaluation count follows the CPU's rounding (FMA, AVX-512: 15 -> 11 on the quick profile's
-    // rx130b) while the residuals agree to 1e-6.
-    e.rel = 0.5;
-    e.abs = 4;
+    // Its LM stops on a tolerance: the evaluation count follows the CPU's rounding (FMA, AVX-512).
+    e.rel = 0.5, e.abs = 4;
     return e;
   }
   if (step == "train-space") {
