@@ -20,6 +20,7 @@
 #include "io/progress.h"
 #include "io/scene.h"
 #include "io/sha256.h"
+#include "io/stable_sort.h"
 
 namespace bodyspace::io {
 namespace fs = std::filesystem;
@@ -219,6 +220,11 @@ BaselineEntry DefaultEntry(const std::string& key, const json& value) {
     }
     e.rel = 0.5;
     e.abs = 0.05;  // mm
+    return e;
+  }
+  if (step == "calibrate" && count) {
+    // Its LM stops on a tolerance: the evaluation count follows the CPU's rounding (FMA, AVX-512).
+    e.rel = 0.5, e.abs = 4;
     return e;
   }
   if (step == "train-space") {
@@ -480,8 +486,8 @@ void Compare(const Baseline& baseline, const std::map<std::string, json>& now, b
       summary.rows.push_back({key, "-", Format(v), "new", "", false});
     }
   }
-  std::stable_sort(summary.rows.begin(), summary.rows.end(),
-                   [](const RegressRow& a, const RegressRow& b) { return a.failed > b.failed; });
+  io::StableSort(summary.rows.begin(), summary.rows.end(),
+                 [](const RegressRow& a, const RegressRow& b) { return a.failed > b.failed; });
 }
 
 RegressSummary RunRegress(const RegressOptions& options) {

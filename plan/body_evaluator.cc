@@ -6,6 +6,13 @@
 
 namespace bodyspace::plan {
 
+namespace {
+// tanh(x) = 1 - 2 / (exp(2x) + 1) through Eigen's vectorised exp: the units of a layer at the
+// vector width, where std::tanh costs as much as the layer's products. Absolute error a few
+// 1e-16; exp's overflow and underflow give the right limits +-1.
+void TanhInPlace(Eigen::VectorXd* a) { a->array() = 1.0 - 2.0 / ((2.0 * a->array()).exp() + 1.0); }
+}  // namespace
+
 BodyEvaluator::BodyEvaluator(const learn::BodyModel& model) {
   if (model.empty() || model.num_inputs() != 6) {
     throw Error("body model" + (model.arm().empty() ? std::string() : " of " + model.arm()) +
@@ -57,11 +64,8 @@ void BodyEvaluator::Evaluate(const Eigen::Matrix<double, 6, 1>& q, Eigen::Vector
       l.d.noalias() = l.w * prev.d;
     }
     if (l.tanh) {
-      for (Eigen::Index u = 0; u < l.a.size(); ++u) {
-        const double t = std::tanh(l.a[u]);
-        l.a[u] = t;
-        l.d.row(u) *= 1.0 - t * t;
-      }
+      TanhInPlace(&l.a);
+      l.d.array().colwise() *= 1.0 - l.a.array().square();
     }
   }
   *outputs = layers_.back().a;
@@ -69,10 +73,19 @@ void BodyEvaluator::Evaluate(const Eigen::Matrix<double, 6, 1>& q, Eigen::Vector
 }
 
 Eigen::VectorXd BodyEvaluator::Outputs(const Eigen::Matrix<double, 6, 1>& q) {
-  Eigen::VectorXd out;
-  Eigen::Matrix<double, Eigen::Dynamic, 6> jac;
-  Evaluate(q, &out, &jac);
-  return out;
+  // The activations alone: the same arithmetic as Evaluate's (the Jacobian never feeds back into
+  // them), at a sixth of its cost. PMP records the path's TCP with it at every step.
+  for (std::size_t i = 0; i < layers_.size(); ++i) {
+    Layer& l = layers_[i];
+    if (i == 0) {
+      l.a.noalias() = l.w * q;
+    } else {
+      l.a.noalias() = l.w * layers_[i - 1].a;
+    }
+    l.a += l.b;
+    if (l.tanh) TanhInPlace(&l.a);
+  }
+  return layers_.back().a;
 }
 
 }  // namespace bodyspace::plan
