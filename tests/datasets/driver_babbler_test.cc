@@ -15,6 +15,7 @@
 #include "io/error.h"
 #include "io/manifest.h"
 #include "tests/hw/fake_controller.h"
+#include "tests/io/command_run.h"
 #include "tests/io/test_dir.h"
 
 namespace bodyspace::datasets {
@@ -268,21 +269,9 @@ TEST(DriverBabbler, GoalsAndPathsStayOutOfKeepOutBoxes) {
 }
 
 // The command line: exit status and what it prints, stdout and stderr.
-struct CommandRun {
-  int status = -1;
-  std::string output;
-};
+using bodyspace::testing::CommandRun;
 CommandRun RunBabbleCommand(const std::string& args) {
-  CommandRun r;
-  const std::string cmd =
-      std::string(BODYSPACE_TEST_BIN_DIR) + "/bodyspace-babble " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 512> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) r.output += buffer.data();
-  const int status = pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return bodyspace::testing::RunStageCommand("bodyspace-babble", args);
 }
 
 TEST(DriverBabbler, CommandExitsNonZeroAndKeepsThePartialLog) {

@@ -14,6 +14,7 @@
 #include "io/program.h"
 #include "io/scene.h"
 #include "io/sim_report.h"
+#include "tests/io/command_run.h"
 #include "tests/io/test_dir.h"
 
 namespace bodyspace::hw {
@@ -105,20 +106,9 @@ TEST(SimStage, BrokenInputsFailWithTheReadersMessage) {
 }
 
 // The command line: exit status and the one line naming the first violation.
-struct CommandRun {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
+using bodyspace::testing::CommandRun;
 CommandRun RunCommand(const std::string& args) {
-  CommandRun r;
-  const std::string cmd = std::string(BODYSPACE_TEST_BIN_DIR) + "/bodyspace-sim " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 512> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) r.output += buffer.data();
-  const int status = pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return bodyspace::testing::RunStageCommand("bodyspace-sim", args);
 }
 
 TEST(SimCommand, ExitsNonZeroNamingTheFirstViolation) {

@@ -13,6 +13,7 @@
 
 #include "io/cell.h"
 #include "io/json_fields.h"
+#include "tests/io/command_run.h"
 
 namespace bodyspace::plan {
 namespace {
@@ -20,21 +21,9 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-struct CommandRun {
-  int status = -1;
-  std::string output;
-};
-
+using bodyspace::testing::CommandRun;
 CommandRun Bodyspace(const std::string& args) {
-  CommandRun r;
-  const std::string cmd = std::string(BODYSPACE_TEST_BIN_DIR) + "/bodyspace " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 512> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) r.output += buffer.data();
-  const int status = pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return bodyspace::testing::RunStageCommand("bodyspace", args);
 }
 
 TEST(MakerCellPipeline, TwoMakersArmsRunTheWholePipelineToAProgramThatPassesTheSimulator) {
