@@ -4,6 +4,7 @@
 #include <set>
 #include <sstream>
 
+#include "io/arm_deviation.h"
 #include "io/error.h"
 
 namespace bodyspace::io {
@@ -11,14 +12,9 @@ using nlohmann::json;
 
 namespace {
 
+// The URDF convention (fixed axes x, y, z), which PoseError already composes.
 Eigen::Isometry3d FromXyzRpy(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  t.translation() = xyz;
-  return t;
+  return PoseError{xyz, rpy}.Transform();
 }
 
 json Vec3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }

@@ -363,12 +363,10 @@ double EngineeredCell::BestJawYaw(const Eigen::Vector3d& p, const io::Scene& sce
       obstacles.discs.push_back({o.position.head<2>(), 0.5 * kind.diameter});
     }
   }
-  // The part is chosen before its arm: the widest fingers of the cell keep every arm clear.
-  double finger_offset = 0.0;
-  for (const hw::Arm& arm : cell_.arms()) {
-    finger_offset = std::max(finger_offset, arm.description.gripper.finger_offset);
-  }
-  return plan::BestJawYaw(p.head<2>(), obstacles, finger_offset);
+  double widest = 0.0;  // chosen before its arm: the cell's widest fingers keep every arm clear
+  for (const hw::Arm& a : cell_.arms())
+    widest = std::max(widest, a.description.gripper.finger_offset);
+  return plan::BestJawYaw(p.head<2>(), obstacles, widest);
 }
 
 double EngineeredCell::J6ForJawYaw(int a, const hw::Joints& q, double yaw) const {
