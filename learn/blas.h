@@ -3,11 +3,12 @@
 // The dense kernels of learn/'s Levenberg-Marquardt: the symmetric rank update that forms J^T J,
 // the general products beside it, and the Cholesky factorisation of the damped normal matrix.
 //
-// Why explicit calls into a BLAS and not Eigen's products: the build is SSE-only
-// (-march=native -mno-avx, see the top-level CMakeLists.txt: AVX changes Eigen's heap allocator
-// and clashes with Debian's PCL), so Eigen's syrk runs at a quarter of an AVX-512 core's peak.
-// OpenBLAS (Debian libopenblas*-dev) selects AVX2 / AVX-512 kernels at run time and takes plain
-// pointers, so no Eigen type crosses into it and nothing else in the program changes.
+// Why explicit calls into a BLAS and not Eigen's products: OpenBLAS (Debian libopenblas*-dev)
+// selects AVX2 / AVX-512 kernels at run time, keeps its packing buffers (below) and takes plain
+// pointers, so no Eigen type crosses into it and nothing else in the program changes. learn/ is
+// compiled at the machine's full width (io/isa_world.h), so Eigen's own kernels, the fallback,
+// are fast too; OpenBLAS's AVX-512 kernels are faster still where OpenBLAS knows the CPU (on
+// CPUs OpenBLAS 0.3.21 does not know, the front names them: io/front/bodyspace_main.cc).
 // Eigen's own switch, EIGEN_USE_BLAS, was rejected: it replaces the bodies of Eigen's product
 // templates (general_matrix_matrix_product<...>::run and friends) in the translation units that
 // define it, while every other TU of the same program (io/, hw/, plan/, tests) instantiates the
