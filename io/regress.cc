@@ -188,6 +188,9 @@ BaselineEntry DefaultEntry(const std::string& key, const json& value) {
   }
   if (!value.is_number()) return e;  // verdicts, statuses, kinds: equal
   const bool count = value.is_number_integer() || value.is_number_unsigned();
+  e.floor = Contains(key, "clearance");
+  e.effort = count && (last == "evaluations" || last == "schedules_evaluated" ||
+                       last == "pmp_reaches" || Contains(last, "nodes"));
   const std::string step = key.substr(0, key.find('/'));
   // What the cell achieves and what is generated from seeds alone is exact.
   if (step == "scene") return e;
@@ -392,7 +395,13 @@ Baseline ReadBaseline(const std::string& path) {
               std::string(k) + " must be a number >= 0");
       (std::string(k) == "abs" ? e.abs : e.rel) = t.get<double>();
     }
-    e.digest = it.value().value("digest", false);
+    for (const char* k : {"digest", "floor", "effort"}) {
+      if (!it.value().contains(k)) continue;
+      Require(it.value().at(k).is_boolean(), where, std::string(k) + " must be true or false");
+      const bool flag = it.value().at(k).get<bool>();
+      const std::string name = k;
+      (name == "digest" ? e.digest : name == "floor" ? e.floor : e.effort) = flag;
+    }
     b.entries[it.key()] = e;
   }
   return b;
@@ -405,6 +414,8 @@ void WriteBaseline(const std::string& path, const Baseline& baseline) {
     if (e.abs > 0) v["abs"] = e.abs;
     if (e.rel > 0) v["rel"] = e.rel;
     if (e.digest) v["digest"] = true;
+    if (e.floor) v["floor"] = true;
+    if (e.effort) v["effort"] = true;
     entries[k] = v;
   }
   const json j = {{"format", kBaselineFormat}, {"profile", baseline.profile}, {"entries", entries}};
@@ -468,9 +479,10 @@ void Compare(const Baseline& baseline, const std::map<std::string, json>& now, b
         std::snprintf(buf, sizeof(buf), "%+.3g", n - b);
       }
       row.change = n == b ? "" : buf;  // unchanged rows stay out of the table
-      std::snprintf(buf, sizeof(buf), "%.3g", allowed);
-      row.tolerance = buf;
-      row.failed = !(std::abs(n - b) <= allowed);
+      std::snprintf(buf, sizeof(buf), e.floor ? "-%.3g" : "%.3g", allowed);
+      row.tolerance = e.effort ? (strict_digests ? std::string(buf) : "reported") : buf;
+      const bool within = e.floor ? n >= b - allowed : std::abs(n - b) <= allowed;
+      row.failed = !within && (!e.effort || strict_digests);
     } else {
       row.now = Format(it->second);
       const bool same = it->second == e.value;
@@ -561,6 +573,7 @@ RegressSummary RunRegress(const RegressOptions& options) {
         e.rel = it->second.rel;
         e.digest = it->second.digest;
       }
+      // floor and effort say what a metric is, not how loose it may be: always DefaultEntry's.
       fresh.entries[k] = e;
     }
     WriteBaseline(options.baseline.string(), fresh);

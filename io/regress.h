@@ -44,8 +44,8 @@ struct RegressProfile {
 // (`full`, for `make regress`).
 RegressProfile PinnedProfile(const std::string& name);
 
-// A compared value. Numbers pass when |now - baseline| <= max(abs, rel * |baseline|); strings
-// (verdicts) and digests must be equal.
+// A compared value. Numbers pass when |now - baseline| <= max(abs, rel * |baseline|) (only the
+// fall counts for a `floor`); strings (verdicts) and digests must be equal.
 struct BaselineEntry {
   nlohmann::json value;
   double abs = 0.0;
@@ -54,14 +54,24 @@ struct BaselineEntry {
   // differ in the last bits between CPUs with and without FMA / AVX-512, and a plan built on
   // them may differ in a trajectory sample without being worse.
   bool digest = false;
+  // A clearance: a plan that keeps the arms further apart is not worse, so only a fall beyond
+  // the tolerance fails. (Another build's rounding may pick another schedule of the same
+  // insertions: the full profile's redundant plan keeps 69 mm natively and 195 mm in the
+  // portable build.)
+  bool floor = false;
+  // The work a solver did to get there (LM evaluations, schedules searched, PMP reaches): it
+  // follows the CPU's rounding and says nothing of the result, which its own entries check;
+  // reported, failed only with `strict_digests`, like a digest.
+  bool effort = false;
 };
 
 // The tolerance `--update` gives a new metric: exact for what the cell achieves (assemblies,
 // parts inserted, insertions, relocations; verdicts and statuses), for seeded generation
 // (scenes, babbling) and for detection counts; loose for learnt models (training RMSE +-50 %,
 // map sizes +-5 %, map quality +-25 %) and what is planned on them (makespans, clearances
-// +-25 %), which another CPU (FMA, AVX-512) or library build moves; program digests are
-// reported, not failed (see BaselineEntry::digest).
+// +-25 %), which another CPU (FMA, AVX-512) or library build moves; clearances may only fall
+// within it (BaselineEntry::floor); program digests and solver effort are reported, not failed
+// (BaselineEntry::digest, BaselineEntry::effort).
 BaselineEntry DefaultEntry(const std::string& key, const nlohmann::json& value);
 
 struct Baseline {

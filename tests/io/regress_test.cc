@@ -71,11 +71,11 @@ TEST(Regress, MetricsComeFromManifestsReportsAndScenesWithoutTimings) {
 TEST(Regress, ValuesBeyondTheirToleranceFailAndDigestsAreOnlyReported) {
   Baseline b;
   b.profile = "quick";
-  b.entries["a.rmse_mm"] = {0.40, 0.0, 0.25, false};
-  b.entries["a.neurons"] = {480, 0.0, 0.05, false};
-  b.entries["sim/verdict"] = {"ok", 0.0, 0.0, false};
-  b.entries["plan/program.json#sha256"] = {"abc", 0.0, 0.0, true};
-  b.entries["gone"] = {1, 0.0, 0.0, false};
+  b.entries["a.rmse_mm"] = {0.40, 0.0, 0.25, false, false, false};
+  b.entries["a.neurons"] = {480, 0.0, 0.05, false, false, false};
+  b.entries["sim/verdict"] = {"ok", 0.0, 0.0, false, false, false};
+  b.entries["plan/program.json#sha256"] = {"abc", 0.0, 0.0, true, false, false};
+  b.entries["gone"] = {1, 0.0, 0.0, false, false, false};
   std::map<std::string, json> now = {{"a.rmse_mm", 0.55},
                                      {"a.neurons", 470},
                                      {"sim/verdict", "ok"},
@@ -113,13 +113,19 @@ TEST(Regress, BaselineRoundTripsAndBadFilesFailClearly) {
   TestDir dir;
   Baseline b;
   b.profile = "full";
-  b.entries["x"] = {1.5, 0.01, 0.1, false};
-  b.entries["d"] = {"ff", 0.0, 0.0, true};
+  b.entries["x"] = {1.5, 0.01, 0.1, false, false, false};
+  b.entries["d"] = {"ff", 0.0, 0.0, true, false, false};
+  b.entries["c"] = {0.2, 0.001, 0.25, false, true, false};
+  b.entries["n"] = {90, 2.0, 0.25, false, false, true};
   WriteBaseline(dir / "b.json", b);
   const Baseline r = ReadBaseline(dir / "b.json");
   EXPECT_EQ(r.profile, "full");
   EXPECT_DOUBLE_EQ(r.entries.at("x").rel, 0.1);
   EXPECT_TRUE(r.entries.at("d").digest);
+  EXPECT_TRUE(r.entries.at("c").floor);
+  EXPECT_FALSE(r.entries.at("c").effort);
+  EXPECT_TRUE(r.entries.at("n").effort);
+  EXPECT_FALSE(r.entries.at("x").floor || r.entries.at("x").effort);
   auto fails = [&](const std::string& text, const std::string& needle) {
     WriteFileAtomic(dir / "bad.json", text);
     try {
@@ -138,6 +144,42 @@ TEST(Regress, BaselineRoundTripsAndBadFilesFailClearly) {
   fails(R"({"format": "bodyspace.regress-baseline/1", "profile": "quick",
             "entries": {"k": {"tolerance": 1}}})",
         "value");
+  fails(R"({"format": "bodyspace.regress-baseline/1", "profile": "quick",
+            "entries": {"k": {"value": 1, "floor": "yes"}}})",
+        "entries.k: floor must be true or false");
+}
+
+// A plan that keeps the arms further apart is not a regression, one that brings them closer
+// beyond the tolerance is; how much a solver searched is reported, and fails only when strict.
+TEST(Regress, ClearancesMayOnlyFallWithinTheirToleranceAndSolverEffortIsReported) {
+  const BaselineEntry clearance =
+      DefaultEntry("sim/redundant/report.min_arm_clearance.distance", 0.0685);
+  EXPECT_TRUE(clearance.floor);
+  EXPECT_FALSE(clearance.effort);
+  const BaselineEntry reaches = DefaultEntry("plan/redundant/report.pmp_reaches", 180);
+  EXPECT_TRUE(reaches.effort);
+  EXPECT_FALSE(reaches.floor);
+  EXPECT_TRUE(DefaultEntry("calibrate/rx130b/report.evaluations", 4).effort);
+  EXPECT_FALSE(DefaultEntry("plan/redundant/report.insertions", 6).effort);
+  EXPECT_FALSE(DefaultEntry("sim/redundant/report.makespan", 20.0).floor);
+  Baseline b;
+  b.profile = "full";
+  b.entries["sim/redundant/report.min_arm_clearance.distance"] = clearance;
+  b.entries["plan/redundant/report.pmp_reaches"] = reaches;
+  auto failed = [&](double clearance_now, int reaches_now, bool strict) {
+    RegressSummary s;
+    Compare(b,
+            {{"sim/redundant/report.min_arm_clearance.distance", clearance_now},
+             {"plan/redundant/report.pmp_reaches", reaches_now}},
+            strict, false, &s);
+    return s.failed;
+  };
+  EXPECT_EQ(failed(0.195, 180, false), 0);  // further apart
+  EXPECT_EQ(failed(0.060, 180, false), 0);  // closer, within 25 %
+  EXPECT_EQ(failed(0.040, 180, false), 1);  // closer beyond it
+  EXPECT_EQ(failed(0.0685, 130, false), 0);
+  EXPECT_EQ(failed(0.0685, 130, true), 1);
+  EXPECT_EQ(failed(0.0685, 181, true), 0);  // within its tolerance even when strict
 }
 
 TEST(Regress, AMissingStageOrBaselineIsAClearError) {
@@ -285,6 +327,10 @@ TEST(Regress, CommittedBaselinesReadAndMatchTheirProfiles) {
         known = known || key.rfind(s + ".", 0) == 0 || key.rfind(s + "/", 0) == 0;
       }
       EXPECT_TRUE(known) << profile << ": " << key;
+      // What a metric is (a clearance, solver effort) follows from its name, as --update says.
+      const BaselineEntry by_name = DefaultEntry(key, e.value);
+      EXPECT_EQ(e.floor, by_name.floor) << key;
+      EXPECT_EQ(e.effort, by_name.effort) << key;
       if (key.find("report.verdict") != std::string::npos) {
         ++verdicts;
         EXPECT_TRUE(e.value.is_string());
