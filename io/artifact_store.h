@@ -81,6 +81,16 @@ struct VerifyReport {
   bool Ok() const { return problems.empty(); }
 };
 
+struct ImportReport {
+  int artifacts = 0;                  // in the other store
+  std::vector<std::string> imported;  // ids that were not here before
+  int objects = 0;                    // files copied in (the others were here already)
+  std::uint64_t bytes = 0;
+  std::vector<std::string> tags_added;
+  // Tags the other store gives another artifact than this one does: this store's are kept.
+  std::vector<std::string> tags_kept;
+};
+
 struct GcReport {
   std::vector<std::string> removed_artifacts;  // ids
   int removed_objects = 0;
@@ -132,6 +142,15 @@ class ArtifactStore {
   // A self-contained copy: the artifact's files and manifest in `dir`, and every stored
   // ancestor in `dir/lineage/<kind>-<short id>/`, with `dir/lineage.json` naming the edges.
   void Export(const std::string& ref, const std::filesystem::path& dir) const;
+
+  // Brings in every artifact of the store at `other` (a job's on another machine, say): its
+  // objects first, each verified against its hash, then its rows (the artifact, its files, its
+  // inputs, hence its lineage) and its tags in one transaction, as Register does. Artifacts
+  // already here are skipped, so importing twice changes nothing; a tag this store already
+  // gives another artifact stays as it is. Lineage edges follow from the manifests, so they
+  // join up across stores. Throws Error naming the store and the problem (a missing or
+  // corrupted object), before any row is written.
+  ImportReport Import(const std::filesystem::path& other);
 
   // Removes every artifact that is neither tagged nor an ancestor of a tagged one, then every
   // object no remaining artifact names and not written within `grace` (a concurrent

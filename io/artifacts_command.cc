@@ -1,5 +1,5 @@
 // bodyspace artifacts: the artifact store's front (list, show, lineage, diff, tag, verify,
-// export, gc, register).
+// export, gc, register, import).
 #include <cstdio>
 #include <functional>
 #include <iostream>
@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
   using namespace bodyspace::io;
   return StageMain(
       argc, argv, "artifacts",
-      "the artifact store: list, show, lineage, diff, tag, verify, export, gc, register",
+      "the artifact store: list, show, lineage, diff, tag, verify, export, gc, register, import",
       [](CLI::App& app) -> std::function<int()> {
         app.require_subcommand(1);
         struct Args {
@@ -127,6 +127,10 @@ int main(int argc, char** argv) {
             ->check(CLI::NonNegativeNumber);
         auto* reg = app.add_subcommand("register", "record existing artifact directories");
         reg->add_option("DIR", args->dirs, "artifact directories")->required();
+        auto* imp = app.add_subcommand(
+            "import", "merge other stores (other machines' jobs) into this one, with lineage");
+        imp->add_option("STORE", args->dirs, "store directories (with registry.sqlite)")
+            ->required();
 
         return [=, &app]() -> int {
           const std::filesystem::path root = SessionStore();
@@ -236,6 +240,20 @@ int main(int argc, char** argv) {
             std::cout << r.removed_artifacts.size() << " artifact(s), " << r.removed_objects
                       << " object(s), " << r.freed_bytes << " B"
                       << (args->dry_run ? " would be freed\n" : " freed\n");
+            return 0;
+          }
+          if (app.got_subcommand(imp)) {
+            for (const auto& d : args->dirs) {
+              const ImportReport r = store.Import(d);
+              std::cout << "imported " << r.imported.size() << " of " << r.artifacts
+                        << " artifact(s) from " << d << " (" << r.objects << " new object(s), "
+                        << r.bytes << " B)";
+              if (!r.tags_added.empty()) std::cout << "; tags " << Join(r.tags_added, ", ");
+              std::cout << "\n";
+              for (const auto& t : r.tags_kept) {
+                std::cout << "kept tag " << t << ": " << d << " gives it another artifact\n";
+              }
+            }
             return 0;
           }
           for (const auto& d : args->dirs) {

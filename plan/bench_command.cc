@@ -1,12 +1,18 @@
+#include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
 
 #include "datasets/scene_generator.h"
+#include "io/json_fields.h"
 #include "io/stage.h"
 #include "plan/plan_bench.h"
 
 // `bodyspace bench plan`: the planner benchmark (neural, engineered, exact on the
-// same scenes). Exit status: 0 written; 1 unreadable input or a failed write; 2 bad flags.
+// same scenes), whole or one shard of its layouts; `bench merge`: shards into the whole bench;
+// `bench compare`: two benches' results beyond timing. Exit status: 0 written (compare: the
+// same); 1 unreadable input, a failed write (compare: they differ); 2 bad flags or shards that
+// do not make one bench.
 int main(int argc, char** argv) {
   using namespace bodyspace;
   plan::PlanBenchOptions o;
@@ -16,9 +22,13 @@ int main(int argc, char** argv) {
   std::string hand_over = "least-activity";
   std::string engineered_kinematics = "exact";
   std::vector<std::string> calibrations;
+  std::string shard;
+  plan::PlanBenchMergeOptions merge_options;
+  std::vector<std::string> compared;
   return io::StageMain(
       argc, argv, "bench",
-      "benchmarks: 'plan' runs the neural, engineered and exact planners on the same scenes",
+      "benchmarks: 'plan' runs the neural, engineered and exact planners on the same scenes "
+      "(whole or a shard; 'merge' joins shards, 'compare' checks two runs agree)",
       [&](CLI::App& app) -> std::function<int()> {
         app.require_subcommand(1);
         CLI::App* plan = app.add_subcommand(
@@ -82,7 +92,69 @@ int main(int argc, char** argv) {
             ->delimiter(',');
         plan->add_option("--scaling-seeds", o.scaling_seeds, "layouts per --scaling size")
             ->capture_default_str();
-        return [&]() {
+        plan->add_option("--shard", shard,
+                         "I/N: only shard I of N (1-based) of the layouts, every N-th from the "
+                         "I-th; `bench merge` joins the N shards into the whole bench");
+        CLI::App* merge = app.add_subcommand(
+            "merge", "the shards of one bench (bench plan --shard I/N) into the whole bench");
+        merge->fallthrough();
+        merge->add_option("SHARD", merge_options.shard_dirs, "shard directories, every I once")
+            ->required();
+        merge->add_option("--out", merge_options.out_dir, "bench directory to create")->required();
+        merge->add_flag("--overwrite", merge_options.overwrite,
+                        "replace an existing bench directory");
+        merge->add_flag("--no-figures", no_figures, "do not write the box plots");
+        CLI::App* compare = app.add_subcommand(
+            "compare", "two benches' results.json, timings apart, digit for digit; exit 1 if not");
+        compare->fallthrough();
+        compare->add_option("BENCH", compared, "two bench directories")->required()->expected(2);
+        return [&, merge, compare]() {
+          if (merge->parsed()) {
+            merge_options.figures = !no_figures;
+            const plan::PlanBenchSummary s = plan::MergePlanBench(merge_options);
+            if (s.status != plan::PlanBenchStatus::kSuccess) {
+              std::cerr << "bodyspace bench merge: " << s.message << "\n";
+              return 2;
+            }
+            std::cout << s.BriefReport() << "\n"
+                      << s.FullReport() << "wrote " << merge_options.out_dir << "\n";
+            return 0;
+          }
+          if (compare->parsed()) {
+            auto results = [](const std::string& dir) {
+              return io::ReadJsonFile((std::filesystem::path(dir) / "results.json").string());
+            };
+            const nlohmann::json a = results(compared[0]), b = results(compared[1]);
+            const std::vector<std::string> diff = plan::CompareBenchResults(a, b);
+            for (std::size_t i = 0; i < diff.size() && i < 20; ++i) std::cout << diff[i] << "\n";
+            if (!diff.empty()) {
+              std::cout << diff.size() << " value(s) differ between " << compared[0] << " and "
+                        << compared[1] << "\n";
+              return 1;
+            }
+            std::cout << "the same to the last digit (timings apart): " << a["runs"].size()
+                      << " runs of " << compared[0] << " and " << compared[1] << "\n";
+            return 0;
+          }
+          if (!shard.empty()) {
+            const std::size_t slash = shard.find('/');
+            try {
+              if (slash == std::string::npos) throw std::invalid_argument(shard);
+              std::size_t used = 0;
+              o.shard_index = std::stoi(shard.substr(0, slash), &used);
+              if (used != slash) throw std::invalid_argument(shard);
+              o.shard_count = std::stoi(shard.substr(slash + 1), &used);
+              if (used != shard.size() - slash - 1) throw std::invalid_argument(shard);
+            } catch (const std::exception&) {
+              std::cerr << "bodyspace bench plan: --shard: expected I/N (e.g. 3/10), got '" << shard
+                        << "'\n";
+              return 2;
+            }
+            if (o.shard_index < 1) {
+              std::cerr << "bodyspace bench plan: --shard: I must be >= 1, got " << shard << "\n";
+              return 2;
+            }
+          }
           o.figures = !no_figures;
           o.engineered.planner.cell.kinematics =
               plan::EngineeredKinematicsFromString(engineered_kinematics);

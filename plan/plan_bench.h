@@ -56,6 +56,13 @@ struct PlanBenchOptions {
   // three-hole stands) on the true scene, `scaling_seeds` each; empty: none.
   std::vector<int> scaling_fuses;
   int scaling_seeds = 5;
+  // One shard of the layouts, for running a bench on many machines: layout i of the kinds x
+  // seeds order (kind by kind, seed by seed) belongs to shard i mod shard_count + 1, so every
+  // shard gets every kind. shard_index is 1-based; 0 (the default) runs every layout and writes
+  // the whole bench. A shard writes its runs and no aggregates; MergePlanBench combines the
+  // shards into what the whole run writes. The scaling rows go with shard 1.
+  int shard_index = 0;
+  int shard_count = 1;
   VerifiedPlanningOptions neural;
   EngineeredVerifiedOptions engineered;
   ExactSchedulerOptions exact = [] {
@@ -132,5 +139,26 @@ struct PlanBenchSummary {
 
 // Throws Error when the cell or the models cannot be read or the output cannot be written.
 PlanBenchSummary RunPlanBench(const PlanBenchOptions& options);
+
+// `bodyspace bench merge`: the shards of one bench (every index 1..N once, the same setup,
+// code version and inputs) into the artifact the whole run writes: the same runs in the same
+// order, hence the same aggregates, tables and figures. The merged manifest names every shard
+// as an input ("shard-I-of-N"), so the store's lineage shows each.
+struct PlanBenchMergeOptions {
+  std::vector<std::string> shard_dirs;
+  std::string out_dir;
+  bool overwrite = false;
+  bool figures = true;
+  bool IsValid(std::string* error) const;
+};
+
+// Invalid options and shards that do not make one bench are kInvalidOptions with the reason;
+// an unreadable shard or a failed write throws Error.
+PlanBenchSummary MergePlanBench(const PlanBenchMergeOptions& options);
+
+// Where two benches' results.json differ, as "key: a vs b" lines, with every timing left out
+// (wall time, planning, planner and perception time and what is computed from them), which
+// no two runs share. Everything else is compared as written, digit for digit; empty: the same.
+std::vector<std::string> CompareBenchResults(const nlohmann::json& a, const nlohmann::json& b);
 
 }  // namespace bodyspace::plan
