@@ -7,7 +7,7 @@ ifeq ($(CI),true)
 endif
 
 .PHONY: all deps configure build test test-baseline demo bench bench-true-arms cli-doc regress regress-quick regress-update docs \
-        clean format
+        sweep clean format
 
 all: build
 
@@ -76,6 +76,17 @@ regress-update: build
 # a small pipeline (.ci/docs); fails when a notebook fails. Output: docs_out/.
 docs: build
 	@.ci/docs $(BUILD_DIR) docs_out
+
+# The pipeline as a Snakemake workflow (workflow/Snakefile, parameters in workflow/config.yaml)
+# on this machine: every arm babbled and trained, every layout rendered, perceived, planned and
+# simulated, the bench in shards and merged, the regression, all artifacts in sweep_out/store.
+# Reruns only what changed or did not finish. SWEEP_ARGS go to snakemake (say "-n" to see the
+# plan, "--config work=DIR", "--profile workflow/profiles/slurm" instead of the cores).
+SWEEP_CORES ?= 2
+SWEEP_ARGS  ?=
+sweep: build
+	@/usr/bin/python3 -m snakemake -s workflow/Snakefile --cores $(SWEEP_CORES) --rerun-incomplete \
+	  --config bodyspace=$(BUILD_DIR)/bin/bodyspace $(SWEEP_ARGS)
 
 format:
 	@git ls-files '*.h' '*.cc' | xargs clang-format -i

@@ -57,6 +57,11 @@ add_test(NAME Docs.CliReferenceIsCurrent
          COMMAND ${PROJECT_SOURCE_DIR}/.ci/cli-doc ${CMAKE_BINARY_DIR} --check
                  ${PROJECT_SOURCE_DIR}/notebooks_docs/cli.md)
 
+# The sweep (workflow/Snakefile) planned by Snakemake locally and under the Slurm and
+# Kubernetes profiles: dry runs, there is no cluster here.
+add_test(NAME Workflow.DryRun
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/workflow/dry_run.sh ${PROJECT_SOURCE_DIR})
+
 # The folders' dependencies point one way (io <- hw, learn <- datasets, perception <- plan).
 add_test(NAME Architecture.IncludesPointDown
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
