@@ -81,12 +81,13 @@ docs: build
 # on this machine: every arm babbled and trained, every layout rendered, perceived, planned and
 # simulated, the bench in shards and merged, the regression, all artifacts in sweep_out/store.
 # Reruns only what changed or did not finish. SWEEP_ARGS go to snakemake (say "-n" to see the
-# plan, "--config work=DIR", "--profile workflow/profiles/slurm" instead of the cores).
+# plan, "--config work=DIR bodyspace=OTHER_BUILD/bin/bodyspace", or a target such as
+# "sweep_out/bench/merged"). On a cluster run snakemake with a profile instead (README).
 SWEEP_CORES ?= 2
 SWEEP_ARGS  ?=
 sweep: build
 	@/usr/bin/python3 -m snakemake -s workflow/Snakefile --cores $(SWEEP_CORES) --rerun-incomplete \
-	  --config bodyspace=$(BUILD_DIR)/bin/bodyspace $(SWEEP_ARGS)
+	  $(SWEEP_ARGS)
 
 format:
 	@git ls-files '*.h' '*.cc' | xargs clang-format -i
