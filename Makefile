@@ -86,7 +86,7 @@ docs: build
 SWEEP_CORES ?= 2
 SWEEP_ARGS  ?=
 sweep: build
-	@/usr/bin/python3 -m snakemake -s workflow/Snakefile --cores $(SWEEP_CORES) --rerun-incomplete \
+	@/usr/bin/python3 -m snakemake -s workflow/Snakefile --cores $(SWEEP_CORES) --rerun-incomplete --keep-going \
 	  $(SWEEP_ARGS)
 
 format:

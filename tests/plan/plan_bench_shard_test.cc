@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "io/error.h"
 #include "io/json_fields.h"
 #include "io/manifest.h"
 #include "plan/plan_bench.h"
