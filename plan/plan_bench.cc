@@ -485,8 +485,10 @@ std::vector<std::string> CompareBenchResults(const nlohmann::json& a, const nloh
                                                 "perception_cpu_ms_per_frame_median",
                                                 "perception_cpu_ms_per_frame_max",
                                                 "perception_150ms_cpu_per_frame"};
-  // The exact reference's note ends with its search time.
+  // Timings inside texts: the exact reference's search time in its note, the simulator's own
+  // run time in its verdict.
   static const std::regex kSearchTime(" nodes in [-+.0-9e]+ s");
+  static const std::regex kSimTime(" samples, [-+.0-9e]+ ms\\)");
   auto flat = [](const nlohmann::json& j) {
     std::map<std::string, std::string> out;
     for (const auto& [key, leaf] :
@@ -495,7 +497,10 @@ std::vector<std::string> CompareBenchResults(const nlohmann::json& a, const nloh
       std::string last = dot == std::string::npos ? key : key.substr(dot + 1);
       if (kTiming.count(last.substr(0, last.find('[')))) continue;
       std::string text = leaf.dump();
-      if (last == "note") text = std::regex_replace(text, kSearchTime, " nodes in - s");
+      if (leaf.is_string()) {
+        text = std::regex_replace(text, kSearchTime, " nodes in - s");
+        text = std::regex_replace(text, kSimTime, " samples, - ms)");
+      }
       out[key] = text;
     }
     return out;

@@ -157,7 +157,8 @@ struct PlanBenchMergeOptions {
 PlanBenchSummary MergePlanBench(const PlanBenchMergeOptions& options);
 
 // Where two benches' results.json differ, as "key: a vs b" lines, with every timing left out
-// (wall time, planning, planner and perception time and what is computed from them), which
+// (wall time, planning, planner and perception time and what is computed from them, the search
+// and simulation times inside the exact reference's notes and the simulator's verdicts), which
 // no two runs share. Everything else is compared as written, digit for digit; empty: the same.
 std::vector<std::string> CompareBenchResults(const nlohmann::json& a, const nlohmann::json& b);
 
