@@ -1,5 +1,7 @@
-# Parameters of the sweep (workflow/Snakefile). Override any of them on the command line:
-#   make sweep SWEEP_ARGS="--config work=other_out"   or   snakemake --configfile my.yaml ...
+# Parameters of the sweep (workflow/Snakefile). Override top-level ones on the command line
+# (make sweep SWEEP_ARGS="--config work=other_out"), nested ones with a file of your own
+# (SWEEP_ARGS="--configfile my.yaml", only the keys that change): `--config budgets={...}`
+# would make every value a string, which Snakemake sees as changed parameters.
 # Paths are relative to the directory snakemake runs in (the repository root for `make sweep`).
 
 bodyspace: build/bin/bodyspace  # the stages' front; on a cluster, where the nodes find it
