@@ -17,6 +17,29 @@ option(BODYSPACE_WERROR "Treat compiler warnings as errors" OFF)
 option(BODYSPACE_NATIVE "Tune for the building machine (-march=native)" ON)
 option(BODYSPACE_BUILD_TESTS "Build the test suite" ON)
 option(BODYSPACE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# Instrumented builds, each in a build directory of its own (`make fuzz`, `make test-sanitize`,
+# `make test-tsan`; README "Fuzzing and sanitizers"). BODYSPACE_SANITIZE=address is ASan + UBSan,
+# =thread is TSan; BODYSPACE_FUZZ adds libFuzzer's coverage hooks to everything and builds the
+# targets of tests/fuzz (clang only). UBSan does not recover, so any UB fails the test or target.
+set(BODYSPACE_SANITIZE "" CACHE STRING "Sanitizers for every target: address (ASan + UBSan), thread (TSan) or empty")
+option(BODYSPACE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; implies ASan + UBSan)" OFF)
+if(BODYSPACE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "BODYSPACE_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  set(BODYSPACE_SANITIZE address)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(BODYSPACE_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+elseif(BODYSPACE_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(NOT BODYSPACE_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "BODYSPACE_SANITIZE: address, thread or empty, not '${BODYSPACE_SANITIZE}'")
+endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # GCC 12's -Wrestrict misfires on std::string concatenation at -O2/-O3 (GCC bug 105329).
@@ -140,6 +163,10 @@ add_subdirectory(plan)
 if(BODYSPACE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_custom_target(benchmarks)
+endif()
+
+if(BODYSPACE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(BODYSPACE_BUILD_TESTS)

@@ -7,7 +7,7 @@ ifeq ($(CI),true)
 endif
 
 .PHONY: all deps configure build test demo bench bench-true-arms cli-doc regress regress-quick regress-update docs \
-        clean format
+        clean format fuzz test-sanitize test-tsan
 
 all: build
 
@@ -62,6 +62,54 @@ regress-update: build
 # a small pipeline (.ci/docs); fails when a notebook fails. Output: docs_out/.
 docs: build
 	@.ci/docs $(BUILD_DIR) docs_out
+
+# Fuzzing and sanitizers (README "Fuzzing and sanitizers"), each in a build directory of its own.
+# `make fuzz` builds the libFuzzer targets of tests/fuzz with clang (ASan + UBSan) and runs each
+# for FUZZ_SECONDS (FUZZ_TARGETS: a regex over their names); the numbers land in
+# $(FUZZ_DIR)/fuzz-summary.{md,json}. `make test-sanitize` builds SANITIZE_BUILD and runs the
+# tests of the folders in SANITIZE_LABELS (a ctest label regex; default every folder) under
+# ASan + UBSan; `make test-tsan` runs TSAN_TESTS (a test name regex) under TSan.
+FUZZ_DIR      ?= build-fuzz
+FUZZ_SECONDS  ?= 60
+FUZZ_TARGETS  ?= .
+ASAN_DIR      ?= build-asan
+TSAN_DIR      ?= build-tsan
+SAN_CXX       ?= clang++-14
+SAN_CC        ?= clang-14
+SANITIZE_BUILD ?= all
+SANITIZE_LABELS ?= .
+# The threaded parts: learn/'s LM kernels, the artifact store, the arm drivers.
+TSAN_TESTS    ?= LevenbergMarquardt|Lm|ArtifactStore|Driver
+TSAN_BUILD    ?= bodyspace_learn_tests bodyspace_io_tests bodyspace_hw_tests
+SAN_CMAKE = -DCMAKE_C_COMPILER=$(SAN_CC) -DCMAKE_CXX_COMPILER=$(SAN_CXX) \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" -DBODYSPACE_BUILD_BENCHMARKS=OFF -DBODYSPACE_THREEJS=OFF
+SAN_ENV = BODYSPACE_QUIET=1 ASAN_OPTIONS=detect_leaks=1 \
+  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_suppressions=0 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  TSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/tsan.supp:halt_on_error=1:second_deadlock_stack=1
+
+fuzz:
+	@command -v $(SAN_CXX) > /dev/null || { echo "fuzz: $(SAN_CXX) not found (apt-get install clang-14 libclang-rt-14-dev)"; exit 1; }
+	@mkdir -p $(FUZZ_DIR)
+	@cmake -S . -B $(FUZZ_DIR) $(SAN_CMAKE) -DBODYSPACE_FUZZ=ON -DBODYSPACE_BUILD_TESTS=OFF \
+	  > $(FUZZ_DIR)/configure.log 2>&1 || { cat $(FUZZ_DIR)/configure.log; exit 1; }
+	@cmake --build $(FUZZ_DIR) -j $(JOBS) --target fuzz_targets
+	@tests/fuzz/run $(FUZZ_DIR) $(FUZZ_SECONDS) '$(FUZZ_TARGETS)'
+
+test-sanitize:
+	@mkdir -p $(ASAN_DIR)
+	@cmake -S . -B $(ASAN_DIR) $(SAN_CMAKE) -DBODYSPACE_SANITIZE=address \
+	  > $(ASAN_DIR)/configure.log 2>&1 || { cat $(ASAN_DIR)/configure.log; exit 1; }
+	@cmake --build $(ASAN_DIR) -j $(JOBS) --target $(SANITIZE_BUILD)
+	@cd $(ASAN_DIR) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) --timeout 1800 -L '$(SANITIZE_LABELS)'
+
+test-tsan:
+	@mkdir -p $(TSAN_DIR)
+	@cmake -S . -B $(TSAN_DIR) $(SAN_CMAKE) -DBODYSPACE_SANITIZE=thread \
+	  > $(TSAN_DIR)/configure.log 2>&1 || { cat $(TSAN_DIR)/configure.log; exit 1; }
+	@cmake --build $(TSAN_DIR) -j $(JOBS) --target $(TSAN_BUILD)
+	@cd $(TSAN_DIR) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) --timeout 1800 -R '$(TSAN_TESTS)'
 
 format:
 	@git ls-files '*.h' '*.cc' | xargs clang-format -i

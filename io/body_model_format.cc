@@ -213,6 +213,7 @@ BodyModelData ReadBodyModel(std::istream& in, const std::string& source) {
   std::vector<std::string> layers = r.Expect("layers");
   if (layers.size() != 2) r.Fail("layers", "expected one count");
   const int n_layers = r.Count(layers[1], "layers");
+  int previous_units = n_in;
   for (int l = 0; l < n_layers; ++l) {
     const std::string field = "layer " + std::to_string(l + 1);
     std::vector<std::string> head = r.Expect("layer");
@@ -224,7 +225,15 @@ BodyModelData ReadBodyModel(std::istream& in, const std::string& source) {
     layer.activation = head[2];
     const int units = r.Count(head[3], field + " units");
     const int fan_in = r.Count(head[4], field + " inputs");
-    layer.weights.resize(units, fan_in);
+    // Checked before anything is allocated: the counts come from the file, and units x inputs
+    // of two plausible counts is tens of gigabytes.
+    if (fan_in != previous_units) {
+      r.Fail(field, std::to_string(fan_in) + " inputs, expected " + std::to_string(previous_units) +
+                        (l == 0 ? " (the model's inputs)" : " (the previous layer's units)"));
+    }
+    previous_units = units;
+    // Grown row by row as the rows are read, so memory follows the file's size, not its counts.
+    std::vector<double> weights;
     for (int j = 0; j < units; ++j) {
       std::vector<std::string> row = r.Next();
       const std::string row_field = field + " weights row " + std::to_string(j + 1);
@@ -233,8 +242,11 @@ BodyModelData ReadBodyModel(std::istream& in, const std::string& source) {
         r.Fail(row_field, "expected " + std::to_string(fan_in) + " numbers, got " +
                               std::to_string(row.size()));
       }
-      for (int i = 0; i < fan_in; ++i) layer.weights(j, i) = r.Number(row[i], row_field);
+      for (int i = 0; i < fan_in; ++i) weights.push_back(r.Number(row[i], row_field));
     }
+    layer.weights =
+        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+            weights.data(), units, fan_in);
     std::vector<std::string> b = r.Expect("biases");
     if (b.size() < 2 || r.Count(b[1], field + " biases") != units ||
         static_cast<int>(b.size()) != units + 2) {

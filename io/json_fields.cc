@@ -1,6 +1,8 @@
 #include "io/json_fields.h"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <sstream>
 
 #include "io/atomic_file.h"
@@ -80,6 +82,12 @@ double JsonFields::NumberIn(const std::string& key, double lo, double hi) const 
 int JsonFields::Int(const std::string& key) const {
   const json& v = Get(key);
   if (!v.is_number_integer()) Fail(key, "expected an integer");
+  // get<int>() would wrap a wider integer silently (a width of 2^32 + 1 read as 1).
+  const bool fits = v.is_number_unsigned()
+                        ? v.get<std::uint64_t>() <= std::numeric_limits<int>::max()
+                        : v.get<std::int64_t>() >= std::numeric_limits<int>::min() &&
+                              v.get<std::int64_t>() <= std::numeric_limits<int>::max();
+  if (!fits) Fail(key, "integer " + v.dump() + " outside the 32-bit range");
   return v.get<int>();
 }
 
@@ -91,10 +99,11 @@ bool JsonFields::Bool(const std::string& key) const {
 
 Eigen::VectorXd JsonFields::Vector(const std::string& key, int expected_size) const {
   const json& v = Get(key);
-  if (!v.is_array()) Fail(key, "expected an array of " + std::to_string(expected_size) + " numbers");
+  if (!v.is_array())
+    Fail(key, "expected an array of " + std::to_string(expected_size) + " numbers");
   if (expected_size >= 0 && static_cast<int>(v.size()) != expected_size) {
-    Fail(key, "expected " + std::to_string(expected_size) + " numbers, got " +
-                  std::to_string(v.size()));
+    Fail(key,
+         "expected " + std::to_string(expected_size) + " numbers, got " + std::to_string(v.size()));
   }
   Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
   for (std::size_t i = 0; i < v.size(); ++i) {

@@ -203,9 +203,12 @@ std::vector<SpaceMapEdge> ReadSpaceMapEdges(std::istream& in, const std::string&
           "entry count " + std::to_string(entries) + " outside 0.." + std::to_string(max_entries));
   const int n = static_cast<int>(rows);
   std::vector<SpaceMapEdge> edges;
-  edges.reserve(static_cast<size_t>(entries));
+  // The announced count only bounds the entries; reserving it would let a one-line file ask
+  // for terabytes (a 2^24-neuron map may announce 10^14 entries).
+  const auto reserve = static_cast<size_t>(std::min<std::int64_t>(entries, 1 << 16));
+  edges.reserve(reserve);
   std::unordered_set<std::uint64_t> seen;
-  seen.reserve(static_cast<size_t>(entries) * 2);
+  seen.reserve(reserve * 2);
   while (std::getline(in, line)) {
     ++line_no;
     const std::string_view t = TrimField(line);

@@ -13,8 +13,9 @@ foreach(folder io hw learn datasets perception plan)
     target_compile_definitions(bodyspace_${folder}_tests PRIVATE
       BODYSPACE_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
       BODYSPACE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    # Labelled by folder, so the sanitizer runs can pick folders (ctest -L '^(io|hw)$').
     gtest_discover_tests(bodyspace_${folder}_tests DISCOVERY_TIMEOUT 60
-                         PROPERTIES ENVIRONMENT "BODYSPACE_QUIET=1")
+                         PROPERTIES ENVIRONMENT "BODYSPACE_QUIET=1" LABELS ${folder})
   endif()
 endforeach()
 

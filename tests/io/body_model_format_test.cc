@@ -112,6 +112,21 @@ TEST(BodyModelFormat, RejectsWrongShapes) {
   EXPECT_NE(e.find("after 'end'"), std::string::npos) << e;
 }
 
+// Found writing tests/fuzz/body_model_fuzz: the counts of a layer line were allocated before any
+// row was read, so a 40-byte file asked for 80 GB (std::bad_alloc, not an Error).
+TEST(BodyModelFormat, RefusesHugeCountsWithoutAllocatingThem) {
+  const std::string text = Text(Small());
+  std::string e = ReadError(Replace(text, "layer 2 linear 3 4", "layer 2 linear 100000 100000"));
+  EXPECT_NE(e.find("model.txt:"), std::string::npos) << e;
+  EXPECT_NE(e.find("layer 2: 100000 inputs, expected 4 (the previous layer's units)"),
+            std::string::npos)
+      << e;
+  e = ReadError(Replace(text, "layer 1 tanh 4 2", "layer 1 tanh 100000 2"));
+  EXPECT_NE(e.find("layer 1 weights row 5"), std::string::npos) << e;
+  e = ReadError(Replace(text, "layer 1 tanh 4 2", "layer 1 tanh 4 7"));
+  EXPECT_NE(e.find("layer 1: 7 inputs, expected 2 (the model's inputs)"), std::string::npos) << e;
+}
+
 TEST(BodyModelFormat, RejectsBadScalingAndDomain) {
   BodyModelData m = Small();
   m.output_scale(1) = 0;

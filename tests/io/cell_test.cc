@@ -130,6 +130,14 @@ TEST_F(CellFile, DuplicateArm) {
   EXPECT_THAT(ErrorOf(), HasSubstr("duplicate arm"));
 }
 
+// An integer beyond 32 bits used to wrap silently (width 2^32 + 640 read as 640).
+TEST_F(CellFile, IntegerBeyondThirtyTwoBits) {
+  j_["camera"]["width"] = 4294967936LL;
+  EXPECT_THAT(ErrorOf(), HasSubstr("camera.width: integer 4294967936 outside the 32-bit range"));
+  j_["camera"]["width"] = 18446744073709551615ULL;
+  EXPECT_THAT(ErrorOf(), HasSubstr("outside the 32-bit range"));
+}
+
 TEST_F(CellFile, NotARotation) {
   j_["camera"]["rotation"][0][0] = 2.0;
   EXPECT_THAT(ErrorOf(), HasSubstr("not a rotation matrix"));

@@ -184,5 +184,16 @@ TEST_F(SpaceMapFilesTest, MissingFileIsNamed) {
   }
 }
 
+// A size line may announce up to n (n - 1) / 2 entries; the reader reserved that many before
+// reading one, so a two-line file without an expected size asked for 10^15 bytes.
+TEST(SpaceMapFormat, EdgeCountOnlyBoundsTheEntries) {
+  const std::string text =
+      "%%MatrixMarket matrix coordinate integer symmetric\n16777216 16777216 100000000000000\n"
+      "2 1 0\n";
+  EXPECT_THAT(ReadEdgesError(text, -1),
+              HasSubstr("edges.mtx: truncated: the size line announces 100000000000000 entries, "
+                        "found 1"));
+}
+
 }  // namespace
 }  // namespace bodyspace::io
