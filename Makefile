@@ -78,16 +78,20 @@ SAN_CXX       ?= clang++-14
 SAN_CC        ?= clang-14
 SANITIZE_BUILD ?= all
 SANITIZE_LABELS ?= .
-# The threaded parts: learn/'s LM kernels, the artifact store, the arm drivers.
-TSAN_TESTS    ?= LevenbergMarquardt|Lm|ArtifactStore|Driver
-TSAN_BUILD    ?= bodyspace_learn_tests bodyspace_io_tests bodyspace_hw_tests
+# The threaded parts: learn/'s LM kernels (OpenMP), the artifact store, the arm drivers. TSan
+# learns OpenMP's synchronisation from LLVM's Archer tool (libarcher, OMP_TOOL_LIBRARIES);
+# OpenBLAS is left out (its threads are libgomp's, which TSan cannot see into).
+TSAN_TESTS    ?= ^(LmSolver|LmDamping|Mlp|MlpShape|DenseKernels|BodyTraining|ArtifactStore|SimpleMessageDriverTest|SimulatedArmDriverTest|DriverBabbler)\.
+TSAN_BUILD    ?= bodyspace_learn_tests bodyspace_io_tests bodyspace_hw_tests bodyspace_datasets_tests
+ARCHER        ?= /usr/lib/llvm-14/lib/libarcher.so
 SAN_CMAKE = -DCMAKE_C_COMPILER=$(SAN_CC) -DCMAKE_CXX_COMPILER=$(SAN_CXX) \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
   -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" -DBODYSPACE_BUILD_BENCHMARKS=OFF -DBODYSPACE_THREEJS=OFF
 SAN_ENV = BODYSPACE_QUIET=1 ASAN_OPTIONS=detect_leaks=1 \
   LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_suppressions=0 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  TSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/tsan.supp:halt_on_error=1:second_deadlock_stack=1
+  TSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/tsan.supp:halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1 \
+  OMP_TOOL_LIBRARIES=$(ARCHER)
 
 fuzz:
 	@command -v $(SAN_CXX) > /dev/null || { echo "fuzz: $(SAN_CXX) not found (apt-get install clang-14 libclang-rt-14-dev)"; exit 1; }
@@ -106,7 +110,7 @@ test-sanitize:
 
 test-tsan:
 	@mkdir -p $(TSAN_DIR)
-	@cmake -S . -B $(TSAN_DIR) $(SAN_CMAKE) -DBODYSPACE_SANITIZE=thread \
+	@cmake -S . -B $(TSAN_DIR) $(SAN_CMAKE) -DBODYSPACE_SANITIZE=thread -DBODYSPACE_OPENBLAS=OFF \
 	  > $(TSAN_DIR)/configure.log 2>&1 || { cat $(TSAN_DIR)/configure.log; exit 1; }
 	@cmake --build $(TSAN_DIR) -j $(JOBS) --target $(TSAN_BUILD)
 	@cd $(TSAN_DIR) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) --timeout 1800 -R '$(TSAN_TESTS)'

@@ -1,6 +1,5 @@
 #include "io/frame_format.h"
 
-#include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -16,6 +15,7 @@
 #include "io/error.h"
 #include "io/json_fields.h"
 #include "io/manifest.h"
+#include "io/pcd_read.h"
 
 namespace bodyspace::io {
 namespace fs = std::filesystem;
@@ -210,30 +210,8 @@ void WriteOrganisedPcd(const std::string& path, const Points3& points, int width
 }
 
 Points3 ReadOrganisedPcd(const std::string& path, int width, int height) {
-  std::error_code ec;
-  Require(fs::exists(path, ec), path, "no such file");
-  Require(fs::file_size(path, ec) > 0, path, "empty file, expected an organised PCD");
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  pcl::PCLPointCloud2 header;
-  pcl::PCDReader reader;
-  Require(reader.readHeader(path, header) == 0, path, "not a readable PCD file (bad header)");
-  bool has_x = false, has_y = false, has_z = false;
-  for (const auto& f : header.fields) {
-    has_x = has_x || f.name == "x";
-    has_y = has_y || f.name == "y";
-    has_z = has_z || f.name == "z";
-  }
-  Require(has_x && has_y && has_z, path, "PCD lacks x, y, z fields");
-  Require(static_cast<int>(header.width) == width && static_cast<int>(header.height) == height,
-          path,
-          "organised cloud must be " + std::to_string(width) + " x " + std::to_string(height) +
-              " (the camera's image), got " + std::to_string(header.width) + " x " +
-              std::to_string(header.height));
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  Require(reader.read(path, cloud) == 0, path, "PCD data is truncated or malformed");
-  Require(cloud.size() == static_cast<std::size_t>(width) * static_cast<std::size_t>(height), path,
-          "PCD holds " + std::to_string(cloud.size()) + " points, its header promises " +
-              std::to_string(width * height));
+  const pcl::PointCloud<pcl::PointXYZ> cloud =
+      ReadPcdCloud(path, "an organised PCD", width, height);
   Points3 out(static_cast<Eigen::Index>(cloud.size()), 3);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 0; i < cloud.size(); ++i) {

@@ -141,7 +141,8 @@ json ParseJson(const std::string& text, const std::string& source) {
   }
   try {
     return json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // A syntax error (parse_error) or a number beyond double's range (out_of_range.406).
     std::string what = e.what();
     // nlohmann's text starts with "[json.exception.parse_error.101] "; keep the useful part.
     const auto pos = what.find("] ");

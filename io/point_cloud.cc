@@ -5,11 +5,14 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 
 #include "io/atomic_file.h"
 #include "io/error.h"
+#include "io/pcd_read.h"
 
 namespace bodyspace::io {
 
@@ -29,25 +32,70 @@ void WritePcd(const std::string& path, const Points3& points) {
   });
 }
 
-Points3 ReadPcd(const std::string& path, bool drop_non_finite) {
+pcl::PointCloud<pcl::PointXYZ> ReadPcdCloud(const std::string& path, const std::string& what,
+                                            int expected_width, int expected_height) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
-  if (std::filesystem::file_size(path, ec) == 0) throw Error(path + ": empty file, expected PCD");
+  const std::uintmax_t file_bytes = std::filesystem::file_size(path, ec);
+  if (ec || file_bytes == 0) throw Error(path + ": empty file, expected " + what);
   // PCL prints its own complaints to stderr; the Error thrown here is the one line users need.
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  pcl::PCLPointCloud2 blob;
+  pcl::PCLPointCloud2 header;
   pcl::PCDReader reader;
-  if (reader.readHeader(path, blob) != 0) throw Error(path + ": not a readable PCD file (bad header)");
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0, data_type = 0;
+  unsigned int data_start = 0;
+  try {
+    if (reader.readHeader(path, header, origin, orientation, version, data_type, data_start) != 0) {
+      throw Error(path + ": not a readable PCD file (bad header)");
+    }
+  } catch (const std::exception& e) {
+    if (dynamic_cast<const Error*>(&e) != nullptr) throw;
+    throw Error(path + ": not a readable PCD file (bad header: " + e.what() + ")");
+  }
   bool has_x = false, has_y = false, has_z = false;
-  for (const auto& f : blob.fields) {
+  for (const auto& f : header.fields) {
     has_x = has_x || f.name == "x";
     has_y = has_y || f.name == "y";
     has_z = has_z || f.name == "z";
   }
   if (!(has_x && has_y && has_z)) throw Error(path + ": PCD lacks x, y, z fields");
+  if (expected_width > 0 && (static_cast<std::int64_t>(header.width) != expected_width ||
+                             static_cast<std::int64_t>(header.height) != expected_height)) {
+    throw Error(path + ": organised cloud must be " + std::to_string(expected_width) + " x " +
+                std::to_string(expected_height) + " (the camera's image), got " +
+                std::to_string(header.width) + " x " + std::to_string(header.height));
+  }
+  const std::uint64_t points = std::uint64_t{header.width} * header.height;
+  if (points == 0) throw Error(path + ": point cloud is empty");
+  // What the file can hold: binary data point_step bytes a point, ASCII at least two characters
+  // a value, LZF-compressed data (DATA binary_compressed) at most about 100 times its size.
+  const std::uint64_t bytes = file_bytes > data_start ? file_bytes - data_start : 0;
+  const std::uint64_t step = std::max<std::uint64_t>(header.point_step, 1);
+  const std::uint64_t capacity = data_type == 0   ? (bytes + 1) / (2 * header.fields.size())
+                                 : data_type == 1 ? bytes / step
+                                                  : 100 * bytes / step;
+  if (points > capacity) {
+    throw Error(path + ": header promises " + std::to_string(points) +
+                " points, more than the file can hold (truncated or malformed)");
+  }
   pcl::PointCloud<pcl::PointXYZ> cloud;
-  if (reader.read(path, cloud) != 0) throw Error(path + ": PCD data is truncated or malformed");
-  if (cloud.empty()) throw Error(path + ": point cloud is empty");
+  try {
+    if (reader.read(path, cloud) != 0) throw Error(path + ": PCD data is truncated or malformed");
+  } catch (const std::exception& e) {
+    if (dynamic_cast<const Error*>(&e) != nullptr) throw;
+    throw Error(path + ": PCD data is truncated or malformed (" + e.what() + ")");
+  }
+  if (cloud.size() != points) {
+    throw Error(path + ": PCD holds " + std::to_string(cloud.size()) +
+                " points, its header promises " + std::to_string(points));
+  }
+  return cloud;
+}
+
+Points3 ReadPcd(const std::string& path, bool drop_non_finite) {
+  const pcl::PointCloud<pcl::PointXYZ> cloud = ReadPcdCloud(path, "PCD");
   Points3 out(static_cast<Eigen::Index>(cloud.size()), 3);
   Eigen::Index n = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {

@@ -159,5 +159,24 @@ TEST(ReadAndVerifyArtifact, NotADirectory) {
   EXPECT_THROW(ReadAndVerifyArtifact("/nonexistent/dir", ""), Error);
 }
 
+// Found by tests/fuzz/manifest_fuzz (issue 24): a number beyond double's range escaped the JSON
+// reader as nlohmann's out_of_range, not an Error.
+TEST(ReadAndVerifyArtifact, FuzzFoundNumberOverflow) {
+  testing::TestDir dir;
+  WriteFileAtomic(
+      dir / "manifest.json",
+      std::string("{\n"
+                  "  \"created\":802000e645771a60984c'6c963f6ee602a6230e45237bdz60e91cc1a\"\n"
+                  "    }\013   \"tx90l\",\n"
+                  "    \"samples\": 1\n"
+                  "  }\n"));
+  try {
+    ReadAndVerifyArtifact(dir.path(), "");
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("manifest.json: invalid JSON (number overflow parsing"));
+  }
+}
+
 }  // namespace
 }  // namespace bodyspace::io

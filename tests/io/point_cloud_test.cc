@@ -7,6 +7,7 @@
 
 #include "io/atomic_file.h"
 #include "io/error.h"
+#include "io/frame_format.h"
 #include "tests/io/test_dir.h"
 
 namespace bodyspace::io {
@@ -39,14 +40,16 @@ TEST(Pcd, BrokenInputs) {
   EXPECT_THAT(ErrorOf(dir / "empty.pcd"), HasSubstr("empty file"));
   WriteFileAtomic(dir / "junk.pcd", std::string("this is not a point cloud\n"));
   EXPECT_THAT(ErrorOf(dir / "junk.pcd"), HasSubstr("junk.pcd"));
-  WriteFileAtomic(dir / "nan.pcd", std::string("VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
-                                               "COUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
-                                               "POINTS 2\nDATA ascii\n0.1 0.2 0.3\nnan 0.1 0.1\n"));
+  WriteFileAtomic(dir / "nan.pcd",
+                  std::string("VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+                              "COUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
+                              "POINTS 2\nDATA ascii\n0.1 0.2 0.3\nnan 0.1 0.1\n"));
   EXPECT_THAT(ErrorOf(dir / "nan.pcd"), HasSubstr("point 1 is NaN"));
   EXPECT_EQ(ReadPcd(dir / "nan.pcd", /*drop_non_finite=*/true).rows(), 1);
-  WriteFileAtomic(dir / "zero.pcd", std::string("VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
-                                                "COUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
-                                                "POINTS 0\nDATA ascii\n"));
+  WriteFileAtomic(dir / "zero.pcd",
+                  std::string("VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+                              "COUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
+                              "POINTS 0\nDATA ascii\n"));
   EXPECT_THAT(ErrorOf(dir / "zero.pcd"), HasSubstr("zero.pcd"));
   Points3 p(2, 3);
   p << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6;
@@ -54,6 +57,62 @@ TEST(Pcd, BrokenInputs) {
   std::string bytes = ReadFile(dir / "t.pcd");
   WriteFileAtomic(dir / "t.pcd", bytes.substr(0, bytes.size() - 10));
   EXPECT_THAT(ErrorOf(dir / "t.pcd"), HasSubstr("t.pcd"));
+}
+
+// Inputs found by tests/fuzz/pcd_fuzz and frame_fuzz (issue 24), as they crashed.
+std::string OrganisedErrorOf(const std::string& path) {
+  try {
+    ReadOrganisedPcd(path, 4, 3);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// PCL's readHeader threw std::out_of_range (not an Error) on NUL bytes in the FIELDS line.
+TEST(Pcd, FuzzFoundFieldsLineWithNulBytes) {
+  testing::TestDir dir;
+  static constexpr char kPcd[] =
+      "# .PCD v0.7 - Point Cloud Data file format\n"
+      "VERSION 0.7\n"
+      "FIELDS x \000\000\000\000\000\000\000IN\263\3370 0 0 1 0 0 0\n"
+      "POINTS 12\n"
+      "DATA.binary\n"
+      "\000\000\300\177\000\000\300\177\000\000\300\177\000\000\000\077\000\000\000\077\000\000"
+      "\000\077\000\000\000\077\000\000\000\077\000\000\000\077\000\000\000\077\000\000\000\077";
+  const std::string pcd(kPcd, sizeof(kPcd) - 1);
+  WriteFileAtomic(dir / "nul.pcd", pcd);
+  EXPECT_THAT(ErrorOf(dir / "nul.pcd"), HasSubstr("nul.pcd: not a readable PCD file (bad header"));
+  EXPECT_THAT(OrganisedErrorOf(dir / "nul.pcd"), HasSubstr("nul.pcd: not a readable PCD file"));
+}
+
+// A header that ends before WIDTH and POINTS: PCL's conversion indexed the empty cloud (UBSan:
+// reference binding to null pointer in pcl::fromPCLPointCloud2).
+TEST(Pcd, FuzzFoundHeaderWithoutPoints) {
+  testing::TestDir dir;
+  WriteFileAtomic(dir / "short.pcd",
+                  std::string("# .PCD v0.7 - Point Cloud Data file format\n"
+                              "VERSION 0.7\n"
+                              "FIELDS x y z\n"
+                              "SIZE 4 4 4\n"
+                              "TYPE F F F\n"
+                              "COU\314\314=\315\314'\276R\270\236>\315\314L>\315\314L\276\n"
+                              "\327\243>\232\231\231>\315\314L\276\303\365\250>\315\314\314>"
+                              "\315\314L\276{\024\256>"));
+  const std::string e = ErrorOf(dir / "short.pcd");
+  EXPECT_THAT(e, HasSubstr("short.pcd: "));
+  EXPECT_THAT(OrganisedErrorOf(dir / "short.pcd"), HasSubstr("short.pcd: "));
+}
+
+// The header's point count is checked against what the file can hold before PCL allocates it.
+TEST(Pcd, HeaderPromisingMorePointsThanTheFileHolds) {
+  testing::TestDir dir;
+  WriteFileAtomic(dir / "big.pcd", std::string("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+                                               "COUNT 1 1 1\nWIDTH 100000000\nHEIGHT 100\n"
+                                               "POINTS 10000000000\nDATA binary\n0123456789ab"));
+  EXPECT_THAT(
+      ErrorOf(dir / "big.pcd"),
+      HasSubstr("big.pcd: header promises 10000000000 points, more than the file can hold"));
 }
 
 }  // namespace
