@@ -66,6 +66,7 @@ Manifest Manifest::FromJson(const json& j, const std::string& source) {
     if (mf.name.empty() || mf.name.find("..") != std::string::npos || mf.name[0] == '/') {
       file.Fail("name", "must be a relative path inside the artifact");
     }
+    if (!file.Has("bytes")) file.Fail("bytes", "missing");
     const json& bytes = file.raw().at("bytes");
     if (!bytes.is_number_unsigned() &&
         !(bytes.is_number_integer() && bytes.get<long long>() >= 0)) {

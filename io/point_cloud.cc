@@ -61,6 +61,30 @@ pcl::PointCloud<pcl::PointXYZ> ReadPcdCloud(const std::string& path, const std::
     has_z = has_z || f.name == "z";
   }
   if (!(has_x && has_y && has_z)) throw Error(path + ": PCD lacks x, y, z fields");
+  // PCL's conversion to x, y, z floats trusts the header's layout (it copies point_step bytes
+  // a point, reading past the data when SIZE, TYPE and COUNT disagree), so the layout is checked
+  // here: known types of their own size, x, y, z single float32 values, the sizes summing to a
+  // point.
+  std::uint64_t layout = 0;
+  for (const auto& f : header.fields) {
+    static constexpr int kTypeBytes[] = {0, 1, 1, 2, 2, 4, 4, 4, 8};  // PCLPointField::INT8..
+    const bool known = f.datatype >= 1 && f.datatype <= 8;
+    if (!known || f.count < 1) {
+      throw Error(path + ": PCD field \"" + f.name + "\" has no known TYPE and SIZE or COUNT");
+    }
+    if ((f.name == "x" || f.name == "y" || f.name == "z") &&
+        (f.datatype != pcl::PCLPointField::FLOAT32 || f.count != 1)) {
+      throw Error(path + ": PCD field " + f.name + " must be one 4-byte float (TYPE F, SIZE 4)");
+    }
+    if (f.offset != layout) {
+      throw Error(path + ": PCD field \"" + f.name + "\": SIZE and COUNT disagree with the layout");
+    }
+    layout += std::uint64_t{f.count} * kTypeBytes[f.datatype];
+  }
+  if (layout != header.point_step) {
+    throw Error(path + ": PCD fields take " + std::to_string(layout) +
+                " bytes a point, the header " + std::to_string(header.point_step));
+  }
   if (expected_width > 0 && (static_cast<std::int64_t>(header.width) != expected_width ||
                              static_cast<std::int64_t>(header.height) != expected_height)) {
     throw Error(path + ": organised cloud must be " + std::to_string(expected_width) + " x " +

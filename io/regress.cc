@@ -366,8 +366,9 @@ Baseline ReadBaseline(const std::string& path) {
   Baseline b;
   b.profile = f.String("profile");
   Require(b.profile == "quick" || b.profile == "full", path, "profile must be quick or full");
+  Require(f.Has("entries") && f.raw().at("entries").is_object(), path,
+          "entries: must be an object");
   const json& entries = f.raw().at("entries");
-  Require(entries.is_object(), path, "entries: must be an object");
   for (auto it = entries.begin(); it != entries.end(); ++it) {
     const std::string where = path + ": entries." + it.key();
     Require(it.value().is_object() && it.value().contains("value"), where,
@@ -386,7 +387,10 @@ Baseline ReadBaseline(const std::string& path) {
               std::string(k) + " must be a number >= 0");
       (std::string(k) == "abs" ? e.abs : e.rel) = t.get<double>();
     }
-    e.digest = it.value().value("digest", false);
+    if (it.value().contains("digest")) {
+      Require(it.value().at("digest").is_boolean(), where, "digest must be true or false");
+      e.digest = it.value().at("digest").get<bool>();
+    }
     b.entries[it.key()] = e;
   }
   return b;

@@ -178,5 +178,38 @@ TEST(ReadAndVerifyArtifact, FuzzFoundNumberOverflow) {
   }
 }
 
+// Found by tests/fuzz/manifest_fuzz: a file entry without "bytes" escaped as nlohmann's
+// out_of_range.
+TEST(ReadAndVerifyArtifact, FuzzFoundFileWithoutBytes) {
+  testing::TestDir dir;
+  WriteFileAtomic(dir / "data.csv", std::string("x\n1\n"));
+  WriteFileAtomic(dir / "manifest.json", std::string(R"({
+  "created": "2026-12-24T13:59:39Z",
+  "files": [
+    {
+      "b.tes": 4,
+      "name": "data.csv",
+      "sha256": "daff832f820000e645771a60983c76c963f6ee602a6230e45237bd360e91cc1a"
+    }
+  ],
+  "format": "bodyspace.manifest/1",
+  "inputs": [],
+  "kind": "babble",
+  "metrics": {
+  },
+  "producer": {
+    "code_version": "21969d1-d#rty",
+    "command_line": "",
+    "opvions": {}
+  }
+})"));
+  try {
+    ReadAndVerifyArtifact(dir.path(), "");
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("manifest.json: files[0].bytes: missing"));
+  }
+}
+
 }  // namespace
 }  // namespace bodyspace::io

@@ -115,5 +115,25 @@ TEST(Pcd, HeaderPromisingMorePointsThanTheFileHolds) {
       HasSubstr("big.pcd: header promises 10000000000 points, more than the file can hold"));
 }
 
+// Found by tests/fuzz/pcd_fuzz: SIZE and TYPE disagreeing with the fields made PCL's conversion
+// read past the data (ASan: heap-buffer-overflow in pcl::fromPCLPointCloud2).
+TEST(Pcd, FuzzFoundLayoutDisagreeingWithTheFields) {
+  testing::TestDir dir;
+  static constexpr char kPcd[] =
+      "# .PCD v0.7 - Point Cloud D7 - Point Cloud Data file format\n"
+      "VERSION 0.7\n"
+      "FIELDS x y z\n"
+      "SIZE 2 4OUNTIGHT 1\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\n"
+      "POINTS 5\n"
+      "DATA binary\n"
+      "\000\000\000\000\315\314L\276\232\231\231>\315\314\314=\315\314L\276R\270\236>\315"
+      "\314L>\315\314L\276\n"
+      "\327\243>\232\231\231>\315\314L\276\303\365\250>\315\314\314>\315\314L\276{\024\256"
+      ">\324";
+  WriteFileAtomic(dir / "layout.pcd", std::string(kPcd, sizeof(kPcd) - 1));
+  EXPECT_THAT(ErrorOf(dir / "layout.pcd"), HasSubstr("layout.pcd: PCD field"));
+}
+
 }  // namespace
 }  // namespace bodyspace::io

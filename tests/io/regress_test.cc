@@ -138,6 +138,12 @@ TEST(Regress, BaselineRoundTripsAndBadFilesFailClearly) {
   fails(R"({"format": "bodyspace.regress-baseline/1", "profile": "quick",
             "entries": {"k": {"tolerance": 1}}})",
         "value");
+  // Both escaped as nlohmann exceptions (out_of_range 403, type_error 302), not Errors.
+  fails(R"({"format": "bodyspace.regress-baseline/1", "profile": "quick"})",
+        "bad.json: entries: must be an object");
+  fails(R"({"format": "bodyspace.regress-baseline/1", "profile": "quick",
+            "entries": {"k": {"value": "abc", "digest": "yes"}}})",
+        "bad.json: entries.k: digest must be true or false");
 }
 
 TEST(Regress, AMissingStageOrBaselineIsAClearError) {
