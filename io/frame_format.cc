@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <iterator>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
@@ -108,6 +109,40 @@ void RequireSize(const cv::Mat& m, const std::string& source, const std::string&
               std::to_string(expected_height));
 }
 
+// OpenCV decodes whatever format the bytes hold (JPEG, TIFF, OpenEXR, ...) and allocates what
+// their header announces; a frame's images are PNGs of the camera's size, so the signature and
+// the size in the PNG's IHDR are checked before anything is decoded.
+cv::Mat DecodePng(const std::vector<unsigned char>& bytes, const std::string& source,
+                  const std::string& what, int expected_width, int expected_height) {
+  static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n',
+                                                 0,    0,   0,   13,  'I',  'H',  'D',  'R'};
+  Require(
+      bytes.size() >= 24 && std::equal(std::begin(kSignature), std::end(kSignature), bytes.begin()),
+      source, "not a readable image (expected a " + what + " PNG)");
+  const auto be32 = [&](int at) {
+    return std::uint32_t{bytes[at]} << 24 | std::uint32_t{bytes[at + 1]} << 16 |
+           std::uint32_t{bytes[at + 2]} << 8 | std::uint32_t{bytes[at + 3]};
+  };
+  const std::uint32_t width = be32(16), height = be32(20);
+  if (expected_width > 0) {
+    Require(width == static_cast<std::uint32_t>(expected_width) &&
+                height == static_cast<std::uint32_t>(expected_height),
+            source,
+            what + " image is " + std::to_string(width) + " x " + std::to_string(height) +
+                ", camera.json says " + std::to_string(expected_width) + " x " +
+                std::to_string(expected_height));
+  }
+  // A Kinect frame is 0.3 Mpx; 64 Mpx (a 1 GB decode at 16 bits and 4 channels) is no camera's.
+  Require(std::uint64_t{width} * height <= (std::uint64_t{1} << 26), source,
+          what + " PNG of " + std::to_string(width) + " x " + std::to_string(height) +
+              " pixels: larger than any camera image");
+  try {
+    return cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw Error(source + ": not a readable image (" + e.msg + ")");
+  }
+}
+
 std::string DescribeType(const cv::Mat& m) {
   const int depth = m.depth();
   const char* bits = depth == CV_8U    ? "8-bit"
@@ -141,7 +176,7 @@ std::vector<unsigned char> EncodeDepthPng(const cv::Mat& depth_m, const std::str
 cv::Mat DecodeDepthPng(const std::vector<unsigned char>& bytes, const std::string& source,
                        int expected_width, int expected_height) {
   Require(!bytes.empty(), source, "empty file, expected a 16-bit depth PNG");
-  const cv::Mat raw = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  const cv::Mat raw = DecodePng(bytes, source, "depth", expected_width, expected_height);
   Require(!raw.empty(), source, "not a readable image (expected a 16-bit depth PNG)");
   Require(raw.type() == CV_16UC1, source,
           "depth PNG must be 16-bit with 1 channel (5000 units = 1 m), got " + DescribeType(raw));
@@ -166,7 +201,7 @@ std::vector<unsigned char> EncodeColorPng(const cv::Mat& color_bgr, const std::s
 cv::Mat DecodeColorPng(const std::vector<unsigned char>& bytes, const std::string& source,
                        int expected_width, int expected_height) {
   Require(!bytes.empty(), source, "empty file, expected a colour PNG");
-  const cv::Mat img = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  const cv::Mat img = DecodePng(bytes, source, "colour", expected_width, expected_height);
   Require(!img.empty(), source, "not a readable image (expected a colour PNG)");
   Require(img.type() == CV_8UC3, source,
           "colour image must be 8-bit with 3 channels, got " + DescribeType(img));

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 
 #include "io/atomic_file.h"
 #include "io/error.h"
@@ -103,6 +104,23 @@ pcl::PointCloud<pcl::PointXYZ> ReadPcdCloud(const std::string& path, const std::
   if (points > capacity) {
     throw Error(path + ": header promises " + std::to_string(points) +
                 " points, more than the file can hold (truncated or malformed)");
+  }
+  if (data_type == 2) {
+    // DATA binary_compressed starts with the compressed and the uncompressed size (uint32, little
+    // endian); PCL allocates the second before it compares it with the header's points.
+    unsigned char sizes[8] = {};
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(data_start);
+    in.read(reinterpret_cast<char*>(sizes), sizeof(sizes));
+    const auto le32 = [&](int at) {
+      return std::uint64_t{sizes[at]} | std::uint64_t{sizes[at + 1]} << 8 |
+             std::uint64_t{sizes[at + 2]} << 16 | std::uint64_t{sizes[at + 3]} << 24;
+    };
+    if (!in || le32(0) + 8 > bytes || le32(4) != points * header.point_step) {
+      throw Error(path + ": compressed PCD data: sizes " + std::to_string(le32(0)) + " and " +
+                  std::to_string(le32(4)) + " bytes do not match the file and its " +
+                  std::to_string(points) + " points (truncated or malformed)");
+    }
   }
   pcl::PointCloud<pcl::PointXYZ> cloud;
   try {

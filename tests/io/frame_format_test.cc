@@ -90,6 +90,23 @@ TEST(FrameFormat, DepthPngKeepsTheFifthOfAMillimetre) {
   EXPECT_EQ(raw.at<std::uint16_t>(0, 0), 4500);
 }
 
+// A PNG's header is read before OpenCV decodes it: 30 bytes announcing 100000 x 100000 pixels
+// would otherwise ask for 20 GB, and bytes in another format (here a BMP) would reach OpenCV's
+// other decoders.
+TEST(FrameFormat, PngHeaderIsCheckedBeforeDecoding) {
+  const std::vector<unsigned char> huge{0x89, 'P', 'N',  'G',  '\r', '\n', 0x1a, '\n', 0,    0,
+                                        0,    13,  'I',  'H',  'D',  'R',  0,    1,    0x86, 0xa0,
+                                        0,    1,   0x86, 0xa0, 16,   0,    0,    0,    0,    0};
+  EXPECT_THAT(ErrorOf([&] { DecodeDepthPng(huge, "f/depth.png"); }),
+              HasSubstr("f/depth.png: depth PNG of 100000 x 100000 pixels: larger than any"));
+  EXPECT_THAT(ErrorOf([&] { DecodeDepthPng(huge, "f/depth.png", 8, 6); }),
+              HasSubstr("f/depth.png: depth image is 100000 x 100000, camera.json says 8 x 6"));
+  std::vector<unsigned char> bmp;
+  cv::imencode(".bmp", cv::Mat(6, 8, CV_8UC3, cv::Scalar(1, 2, 3)), bmp);
+  EXPECT_THAT(ErrorOf([&] { DecodeColorPng(bmp, "f/color.png", 8, 6); }),
+              HasSubstr("f/color.png: not a readable image (expected a colour PNG)"));
+}
+
 TEST(FrameFormat, DepthPngOfTheWrongTypeOrSizeIsRejected) {
   std::vector<unsigned char> eight_bit;
   cv::imencode(".png", cv::Mat(6, 8, CV_8UC1, cv::Scalar(3)), eight_bit);

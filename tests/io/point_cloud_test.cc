@@ -2,6 +2,8 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
 
 #include <fstream>
 
@@ -31,6 +33,21 @@ TEST(Pcd, RoundTripKeepsOrderAndFloatPrecision) {
   const Points3 back = ReadPcd(dir / "c.pcd");
   ASSERT_EQ(back.rows(), 4);
   EXPECT_LT((back - p).cwiseAbs().maxCoeff(), 1e-7);
+}
+
+// The checks before PCL reads (layout, sizes) accept what PCL writes in each of its encodings.
+TEST(Pcd, ReadsAsciiBinaryAndCompressed) {
+  testing::TestDir dir;
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  for (int i = 0; i < 5; ++i) cloud.push_back(pcl::PointXYZ(0.1f * i, -0.2f, 0.3f));
+  pcl::io::savePCDFileASCII(dir / "a.pcd", cloud);
+  pcl::io::savePCDFileBinary(dir / "b.pcd", cloud);
+  pcl::io::savePCDFileBinaryCompressed(dir / "c.pcd", cloud);
+  for (const char* name : {"a.pcd", "b.pcd", "c.pcd"}) {
+    const Points3 p = ReadPcd(dir / name);
+    ASSERT_EQ(p.rows(), 5) << name;
+    EXPECT_NEAR(p(4, 0), 0.4, 1e-6) << name;
+  }
 }
 
 TEST(Pcd, BrokenInputs) {
@@ -133,6 +150,32 @@ TEST(Pcd, FuzzFoundLayoutDisagreeingWithTheFields) {
       ">\324";
   WriteFileAtomic(dir / "layout.pcd", std::string(kPcd, sizeof(kPcd) - 1));
   EXPECT_THAT(ErrorOf(dir / "layout.pcd"), HasSubstr("layout.pcd: PCD field"));
+}
+
+// Found by tests/fuzz/pcd_fuzz: compressed data announcing a 4 GB uncompressed size, which PCL
+// allocated before comparing it with the header's 5 points (libFuzzer: out-of-memory).
+TEST(Pcd, FuzzFoundCompressedSizeBeyondThePoints) {
+  testing::TestDir dir;
+  static constexpr char kPcd[] =
+      "# .PC - Point Cloud Data file format\n"
+      "VERSION 0.7\n"
+      "FIELDS x y z\n"
+      "SIZE 4 4 4\n"
+      "TYPE F F F\n"
+      "COUNT 1 1 1\n"
+      "WIDTH 5\n"
+      "HEIGHT 1\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\n"
+      "POINTS 5\n"
+      "DATA binary_compressed\n"
+      "%\000\000\000<\000\365\365\365\365\365\365\365\365\365\365\365\365\365\365\365\365"
+      "\365\365\365\365\365\365\365\365\365\365\365\365\365\365\000\000\017\000\000\000\000"
+      "\315\314\314=\315IZE \231\231> \013 \003\001L\276 \017\340\004\003@\033\340\005\003"
+      "\001\231>";
+  WriteFileAtomic(dir / "lzf.pcd", std::string(kPcd, sizeof(kPcd) - 1));
+  EXPECT_THAT(
+      ErrorOf(dir / "lzf.pcd"),
+      HasSubstr("lzf.pcd: compressed PCD data: sizes 37 and 4126474300 bytes do not match"));
 }
 
 }  // namespace
