@@ -6,10 +6,13 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <vector>
 
 #include "io/atomic_file.h"
 #include "io/error.h"
@@ -33,6 +36,55 @@ void WritePcd(const std::string& path, const Points3& points) {
   });
 }
 
+namespace {
+
+// PCL's readHeader allocates POINTS x (the SIZEs times the COUNTs) bytes as it parses, so these
+// are read here first and held to what a file of this size could hold: at most 100 bytes of
+// points a byte of file (LZF, DATA binary_compressed, shrinks a point about that much at best).
+void CheckPcdHeaderCounts(const std::string& path, std::uintmax_t file_bytes) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::uint64_t points = 0, width = 1, height = 1, step = 0;
+  std::vector<std::uint64_t> sizes, counts;
+  const auto numbers = [](std::istringstream& words) {
+    std::vector<std::uint64_t> v;
+    std::string w;
+    while (words >> w) {
+      std::uint64_t x = 0;
+      std::from_chars(w.data(), w.data() + w.size(), x);
+      v.push_back(x);
+    }
+    return v;
+  };
+  // PCL reads header lines up to DATA however many comments precede it.
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    const std::vector<std::uint64_t> v = numbers(words);
+    if (key == "POINTS" && !v.empty()) points = v[0];
+    if (key == "WIDTH" && !v.empty()) width = v[0];
+    if (key == "HEIGHT" && !v.empty()) height = v[0];
+    if (key == "SIZE") sizes = v;
+    if (key == "COUNT") counts = v;
+    if (key == "DATA") break;
+  }
+  for (std::size_t i = 0; i < sizes.size(); ++i) {
+    step += std::min<std::uint64_t>(sizes[i], 1u << 16) *
+            std::min<std::uint64_t>(i < counts.size() ? counts[i] : 1, 1u << 24);
+  }
+  const std::uint64_t announced = std::max(
+      points, std::min<std::uint64_t>(width, 1u << 31) * std::min<std::uint64_t>(height, 1u << 31));
+  const std::uint64_t limit = 100 * std::uint64_t{file_bytes};
+  if (announced > limit || (step > 0 && announced > limit / step)) {
+    throw Error(path + ": header promises " + std::to_string(announced) + " points of " +
+                std::to_string(step) +
+                " bytes, more than the file can hold (truncated or malformed)");
+  }
+}
+
+}  // namespace
+
 pcl::PointCloud<pcl::PointXYZ> ReadPcdCloud(const std::string& path, const std::string& what,
                                             int expected_width, int expected_height) {
   std::error_code ec;
@@ -41,6 +93,7 @@ pcl::PointCloud<pcl::PointXYZ> ReadPcdCloud(const std::string& path, const std::
   if (ec || file_bytes == 0) throw Error(path + ": empty file, expected " + what);
   // PCL prints its own complaints to stderr; the Error thrown here is the one line users need.
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  CheckPcdHeaderCounts(path, file_bytes);
   pcl::PCLPointCloud2 header;
   pcl::PCDReader reader;
   Eigen::Vector4f origin;

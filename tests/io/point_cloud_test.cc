@@ -129,7 +129,8 @@ TEST(Pcd, HeaderPromisingMorePointsThanTheFileHolds) {
                                                "POINTS 10000000000\nDATA binary\n0123456789ab"));
   EXPECT_THAT(
       ErrorOf(dir / "big.pcd"),
-      HasSubstr("big.pcd: header promises 10000000000 points, more than the file can hold"));
+      HasSubstr(
+          "big.pcd: header promises 10000000000 points of 12 bytes, more than the file can hold"));
 }
 
 // Found by tests/fuzz/pcd_fuzz: SIZE and TYPE disagreeing with the fields made PCL's conversion
