@@ -103,7 +103,7 @@ fuzz:
 
 test-sanitize:
 	@mkdir -p $(ASAN_DIR)
-	@cmake -S . -B $(ASAN_DIR) $(SAN_CMAKE) -DBODYSPACE_SANITIZE=address \
+	@cmake -S . -B $(ASAN_DIR) $(SAN_CMAKE) -DBODYSPACE_SANITIZE=address -DBODYSPACE_BUILD_TESTS=ON \
 	  > $(ASAN_DIR)/configure.log 2>&1 || { cat $(ASAN_DIR)/configure.log; exit 1; }
 	@cmake --build $(ASAN_DIR) -j $(JOBS) --target $(SANITIZE_BUILD)
 	@cd $(ASAN_DIR) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) --timeout 1800 -L '$(SANITIZE_LABELS)'

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -50,9 +51,13 @@ void CheckPcdHeaderCounts(const std::string& path, std::uintmax_t file_bytes) {
     std::vector<std::uint64_t> v;
     std::string w;
     while (words >> w) {
-      std::uint64_t x = 0;
-      std::from_chars(w.data(), w.data() + w.size(), x);
-      v.push_back(x);
+      // PCL reads these with operator>> into int: beyond int's range, or negative, they wrap to
+      // huge unsigned counts, so they count as huge here.
+      std::int64_t x = 0;
+      const auto [ptr, ec] = std::from_chars(w.data(), w.data() + w.size(), x);
+      const bool huge = ec == std::errc::result_out_of_range || (ec == std::errc() && x < 0) ||
+                        x > std::numeric_limits<std::int32_t>::max();
+      v.push_back(huge ? std::uint64_t{1} << 32 : static_cast<std::uint64_t>(x));
     }
     return v;
   };
@@ -147,6 +152,14 @@ pcl::PointCloud<pcl::PointXYZ> ReadPcdCloud(const std::string& path, const std::
   }
   const std::uint64_t points = std::uint64_t{header.width} * header.height;
   if (points == 0) throw Error(path + ": point cloud is empty");
+  // POINTS sized the data buffer, WIDTH x HEIGHT is what PCL's conversion copies out of it.
+  if (header.data.size() != points * header.point_step ||
+      header.row_step != std::uint64_t{header.point_step} * header.width) {
+    throw Error(path + ": PCD header: POINTS " +
+                std::to_string(header.data.size() / std::max<std::uint32_t>(header.point_step, 1)) +
+                " disagrees with WIDTH x HEIGHT " + std::to_string(header.width) + " x " +
+                std::to_string(header.height));
+  }
   // What the file can hold: binary data point_step bytes a point, ASCII at least two characters
   // a value, LZF-compressed data (DATA binary_compressed) at most about 100 times its size.
   const std::uint64_t bytes = file_bytes > data_start ? file_bytes - data_start : 0;

@@ -179,5 +179,44 @@ TEST(Pcd, FuzzFoundCompressedSizeBeyondThePoints) {
       HasSubstr("lzf.pcd: compressed PCD data: sizes 37 and 4126474300 bytes do not match"));
 }
 
+// Found by tests/fuzz/frame_fuzz: a COUNT beyond int's range, which PCL's readHeader turned into a
+// 51 GB allocation (ASan: allocator is out of memory).
+TEST(Pcd, FuzzFoundCountBeyondIntRange) {
+  testing::TestDir dir;
+  static constexpr char kPcd[] =
+      "# .Pfile fobmat\n"
+      "VERSION 0.7\n"
+      "FIELDS x y z\n"
+      "SIZE 3 4 ://4\n"
+      "TYPE F\377\377\377\377 V F\n"
+      "COUNT 1 99999999999999999999999999999999999999999999999999999999999999991 1\n"
+      "WIDTH 4\n"
+      "HEIGHT 3\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\n"
+      "POINTS 12\n"
+      "DArmat\n"
+      "VRES\000\000\000\000\000\000depth_\077\000\077\000\000\000\077\000\000\000\077";
+  WriteFileAtomic(dir / "count.pcd", std::string(kPcd, sizeof(kPcd) - 1));
+  EXPECT_THAT(OrganisedErrorOf(dir / "count.pcd"), HasSubstr("count.pcd: header promises"));
+}
+
+// Found by tests/fuzz/pcd_fuzz: FIELDS given three times and POINTS without WIDTH made PCL's
+// conversion read past its data (ASan: heap-buffer-overflow in pcl::fromPCLPointCloud2).
+TEST(Pcd, FuzzFoundPointsDisagreeingWithWidth) {
+  testing::TestDir dir;
+  static constexpr char kPcd[] =
+      "# .PCD v0.7 - Point Cloud DaAa file format\n"
+      "VERSION 0.7\n"
+      "FIELDS x y z 0\n"
+      "POINTS 5\n"
+      "FIELDS x y z 0\3140.7\000\0007\n"
+      "FIELDS x y z 0\000\000\077\000*\000\000\077\377\377_@\377\377\377\377\377\377\377"
+      "\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377I\0007 \314=\235\000\000"
+      "\000\000\000\000\000\315\314L\276R\270\236>\315\365\250>\315\314\314>\315\314L\276"
+      "{\024\256>";
+  WriteFileAtomic(dir / "points.pcd", std::string(kPcd, sizeof(kPcd) - 1));
+  EXPECT_THAT(ErrorOf(dir / "points.pcd"), HasSubstr("points.pcd: "));
+}
+
 }  // namespace
 }  // namespace bodyspace::io
