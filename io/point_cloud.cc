@@ -67,12 +67,14 @@ void CheckPcdHeaderCounts(const std::string& path, std::uintmax_t file_bytes) {
     std::string key;
     words >> key;
     const std::vector<std::uint64_t> v = numbers(words);
-    if (key == "POINTS" && !v.empty()) points = v[0];
-    if (key == "WIDTH" && !v.empty()) width = v[0];
-    if (key == "HEIGHT" && !v.empty()) height = v[0];
-    if (key == "SIZE") sizes = v;
-    if (key == "COUNT") counts = v;
-    if (key == "DATA") break;
+    // PCL takes a keyword by its prefix ("POINTS4444" is a POINTS line).
+    const auto is = [&](const char* k) { return key.rfind(k, 0) == 0; };
+    if (is("POINTS") && !v.empty()) points = v[0];
+    if (is("WIDTH") && !v.empty()) width = v[0];
+    if (is("HEIGHT") && !v.empty()) height = v[0];
+    if (is("SIZE")) sizes = v;
+    if (is("COUNT")) counts = v;
+    if (is("DATA")) break;
   }
   for (std::size_t i = 0; i < sizes.size(); ++i) {
     step += std::min<std::uint64_t>(sizes[i], 1u << 16) *

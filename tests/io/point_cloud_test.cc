@@ -218,5 +218,16 @@ TEST(Pcd, FuzzFoundPointsDisagreeingWithWidth) {
   EXPECT_THAT(ErrorOf(dir / "points.pcd"), HasSubstr("points.pcd: "));
 }
 
+// Found by tests/fuzz/pcd_fuzz: PCL takes keywords by their prefix and splits on '\r', so
+// "POINTS4444...\r4444..." announced 10^17 points to its readHeader (out-of-memory).
+TEST(Pcd, FuzzFoundKeywordByPrefix) {
+  testing::TestDir dir;
+  WriteFileAtomic(dir / "prefix.pcd",
+                  std::string("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+                              "POINTS4444444444444444\r444444444444444444DATA44444444\r4444\n"
+                              "DATA binary\n0123456789ab"));
+  EXPECT_THAT(ErrorOf(dir / "prefix.pcd"), HasSubstr("prefix.pcd: header promises"));
+}
+
 }  // namespace
 }  // namespace bodyspace::io
