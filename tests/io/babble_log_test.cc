@@ -55,10 +55,8 @@ TEST(BabbleLog, BrokenInputsNameFileLineAndProblem) {
   EXPECT_THAT(ErrorOf(""), HasSubstr("babble.csv: empty file"));
   EXPECT_THAT(ErrorOf(kHeader), HasSubstr("no samples"));
   EXPECT_THAT(ErrorOf("t,q1,q2\n" + kRow1), HasSubstr("babble.csv:1: header must be exactly"));
-  EXPECT_THAT(ErrorOf(kHeader + kRow1 + "0.1,0.2,0.3\n"),
-              HasSubstr("babble.csv:3: expected 13 columns, got 3"));
-  EXPECT_THAT(ErrorOf(kHeader + kRow1.substr(0, kRow1.size() - 1) + ",7\n"),
-              HasSubstr("more than 13 columns"));
+  EXPECT_THAT(ErrorOf(kHeader + kRow1 + "0.1,0.2,0.3\n"), HasSubstr("babble.csv:3: expected 13 columns, got 3"));
+  EXPECT_THAT(ErrorOf(kHeader + kRow1.substr(0, kRow1.size() - 1) + ",7\n"), HasSubstr("more than 13 columns"));
   EXPECT_THAT(ErrorOf(kHeader + "0,nan,0.2,0.3,0.4,0.5,0.6,0.1,0.2,0.05,0.1,0.2,0.27\n"),
               HasSubstr("q1 is NaN"));
   EXPECT_THAT(ErrorOf(kHeader + "0,abc,0.2,0.3,0.4,0.5,0.6,0.1,0.2,0.05,0.1,0.2,0.27\n"),
