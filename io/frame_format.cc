@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <iterator>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
@@ -106,6 +107,40 @@ void RequireSize(const cv::Mat& m, const std::string& source, const std::string&
               std::to_string(expected_height));
 }
 
+// OpenCV decodes whatever format the bytes hold (JPEG, TIFF, OpenEXR, ...) and allocates what
+// their header announces; a frame's images are PNGs of the camera's size, so the signature and
+// the size in the PNG's IHDR are checked before anything is decoded.
+cv::Mat DecodePng(const std::vector<unsigned char>& bytes, const std::string& source,
+                  const std::string& what, int expected_width, int expected_height) {
+  static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n',
+                                                 0,    0,   0,   13,  'I',  'H',  'D',  'R'};
+  Require(
+      bytes.size() >= 24 && std::equal(std::begin(kSignature), std::end(kSignature), bytes.begin()),
+      source, "not a readable image (expected a " + what + " PNG)");
+  const auto be32 = [&](int at) {
+    return std::uint32_t{bytes[at]} << 24 | std::uint32_t{bytes[at + 1]} << 16 |
+           std::uint32_t{bytes[at + 2]} << 8 | std::uint32_t{bytes[at + 3]};
+  };
+  const std::uint32_t width = be32(16), height = be32(20);
+  if (expected_width > 0) {
+    Require(width == static_cast<std::uint32_t>(expected_width) &&
+                height == static_cast<std::uint32_t>(expected_height),
+            source,
+            what + " image is " + std::to_string(width) + " x " + std::to_string(height) +
+                ", camera.json says " + std::to_string(expected_width) + " x " +
+                std::to_string(expected_height));
+  }
+  // A Kinect frame is 0.3 Mpx; 64 Mpx (a 1 GB decode at 16 bits and 4 channels) is no camera's.
+  Require(std::uint64_t{width} * height <= (std::uint64_t{1} << 26), source,
+          what + " PNG of " + std::to_string(width) + " x " + std::to_string(height) +
+              " pixels: larger than any camera image");
+  try {
+    return cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw Error(source + ": not a readable image (" + e.msg + ")");
+  }
+}
+
 std::string DescribeType(const cv::Mat& m) {
   const int depth = m.depth();
   const char* bits = depth == CV_8U    ? "8-bit"
@@ -139,7 +174,7 @@ std::vector<unsigned char> EncodeDepthPng(const cv::Mat& depth_m, const std::str
 cv::Mat DecodeDepthPng(const std::vector<unsigned char>& bytes, const std::string& source,
                        int expected_width, int expected_height) {
   Require(!bytes.empty(), source, "empty file, expected a 16-bit depth PNG");
-  const cv::Mat raw = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  const cv::Mat raw = DecodePng(bytes, source, "depth", expected_width, expected_height);
   Require(!raw.empty(), source, "not a readable image (expected a 16-bit depth PNG)");
   Require(raw.type() == CV_16UC1, source,
           "depth PNG must be 16-bit with 1 channel (5000 units = 1 m), got " + DescribeType(raw));
@@ -164,7 +199,7 @@ std::vector<unsigned char> EncodeColorPng(const cv::Mat& color_bgr, const std::s
 cv::Mat DecodeColorPng(const std::vector<unsigned char>& bytes, const std::string& source,
                        int expected_width, int expected_height) {
   Require(!bytes.empty(), source, "empty file, expected a colour PNG");
-  const cv::Mat img = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  const cv::Mat img = DecodePng(bytes, source, "colour", expected_width, expected_height);
   Require(!img.empty(), source, "not a readable image (expected a colour PNG)");
   Require(img.type() == CV_8UC3, source,
           "colour image must be 8-bit with 3 channels, got " + DescribeType(img));
@@ -214,16 +249,8 @@ Points3 ReadOrganisedPcd(const std::string& path, int width, int height) {
   Require(fs::file_size(path, ec) > 0, path, "empty file, expected an organised PCD");
   CheckIsaFirewall();
   baseline::PcdCloud cloud;
-  const baseline::PcdStatus status = baseline::ReadPcdXyz(path, &cloud);
-  // The header's size is checked before its data, as a reader that stops at the header would.
-  if (status == baseline::PcdStatus::kOk || status == baseline::PcdStatus::kBadData) {
-    Require(static_cast<int>(cloud.width) == width && static_cast<int>(cloud.height) == height,
-            path,
-            "organised cloud must be " + std::to_string(width) + " x " + std::to_string(height) +
-                " (the camera's image), got " + std::to_string(cloud.width) + " x " +
-                std::to_string(cloud.height));
-  }
-  ThrowPcdStatus(path, status);
+  const baseline::PcdStatus status = baseline::ReadPcdXyz(path, width, height, &cloud);
+  ThrowPcdStatus(path, status, cloud.problem);
   const std::size_t size = cloud.xyz.size() / 3;
   Require(size == static_cast<std::size_t>(width) * static_cast<std::size_t>(height), path,
           "PCD holds " + std::to_string(size) + " points, its header promises " +

@@ -23,10 +23,17 @@ enum class PcdStatus : std::int32_t {
 struct PcdCloud {
   std::vector<float> xyz;  // 3 per point
   std::uint32_t width = 0, height = 0;
+  std::string problem;  // what is wrong, when the status is not kOk (without the path)
 };
 
-// Reads the header, then the points; stops at the first failure.
-BODYSPACE_BASELINE_API PcdStatus ReadPcdXyz(const std::string& path, PcdCloud* cloud);
+// Reads the header and checks it before PCL touches the data: PCL alone throws
+// std::out_of_range on some broken FIELDS lines, indexes an empty cloud (undefined behaviour)
+// when the header announces no points, copies past its buffer when SIZE, TYPE and COUNT
+// disagree, and allocates whatever the header announces before it reads a point. Then the
+// points; stops at the first failure. An expected width and height (> 0) are checked against
+// the header before the data is read.
+BODYSPACE_BASELINE_API PcdStatus ReadPcdXyz(const std::string& path, std::int32_t expected_width,
+                                            std::int32_t expected_height, PcdCloud* cloud);
 // Binary PCD of `xyz.size() / 3` points as a width x height cloud.
 BODYSPACE_BASELINE_API PcdStatus WritePcdXyz(const std::string& path, const std::vector<float>& xyz,
                                              std::uint32_t width, std::uint32_t height, bool dense);

@@ -25,7 +25,10 @@ void WritePcd(const std::string& path, const Points3& points) {
   });
 }
 
-void ThrowPcdStatus(const std::string& path, baseline::PcdStatus status) {
+void ThrowPcdStatus(const std::string& path, baseline::PcdStatus status,
+                    const std::string& problem) {
+  if (status == baseline::PcdStatus::kOk) return;
+  if (!problem.empty()) throw Error(path + ": " + problem);
   switch (status) {
     case baseline::PcdStatus::kOk:
       return;
@@ -47,7 +50,8 @@ Points3 ReadPcd(const std::string& path, bool drop_non_finite) {
   if (std::filesystem::file_size(path, ec) == 0) throw Error(path + ": empty file, expected PCD");
   CheckIsaFirewall();
   baseline::PcdCloud cloud;
-  ThrowPcdStatus(path, baseline::ReadPcdXyz(path, &cloud));
+  const baseline::PcdStatus status = baseline::ReadPcdXyz(path, 0, 0, &cloud);
+  ThrowPcdStatus(path, status, cloud.problem);
   const std::size_t size = cloud.xyz.size() / 3;
   if (size == 0) throw Error(path + ": point cloud is empty");
   Points3 out(static_cast<Eigen::Index>(size), 3);
