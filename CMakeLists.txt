@@ -160,7 +160,12 @@ function(bodyspace_folder_library folder)
     # Debian's PCL allocates with plain malloc; Eigen would stop assuming so under ASan.
     target_compile_definitions(${target}_baseline PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1
                                                           BODYSPACE_BASELINE_WORLD=1)
-    target_link_options(${target}_baseline PRIVATE -Wl,--no-undefined)
+    # Under clang's sanitizers a shared library leaves __asan_*, __ubsan_* and __sanitizer_cov_*
+    # to the runtime linked into the executable, so --no-undefined would refuse it; the
+    # uninstrumented builds keep the check.
+    if(BODYSPACE_SANITIZE STREQUAL "")
+      target_link_options(${target}_baseline PRIVATE -Wl,--no-undefined)
+    endif()
     target_link_libraries(${target}_baseline PRIVATE ${ARG_BASELINE_DEPS})
     list(APPEND ARG_DEPS ${target}_baseline)
   endif()

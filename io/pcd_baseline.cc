@@ -54,7 +54,17 @@ void CheckPcdHeaderCounts(const std::string& path, std::uintmax_t file_bytes) {
     }
     return v;
   };
-  // PCL reads header lines up to DATA however many comments precede it.
+  const auto point_step = [&] {
+    std::uint64_t bytes = 0;
+    for (std::size_t i = 0; i < sizes.size(); ++i) {
+      bytes += std::min<std::uint64_t>(sizes[i], 1u << 16) *
+               std::min<std::uint64_t>(i < counts.size() ? counts[i] : 1, 1u << 24);
+    }
+    return bytes;
+  };
+  // PCL reads header lines up to DATA however many comments precede it, and a keyword given
+  // twice counts twice: each POINTS line resizes the data buffer to POINTS x the point size of
+  // the moment, so the largest of each is what PCL may allocate, not the last.
   while (std::getline(in, line)) {
     std::istringstream words(line);
     std::string key;
@@ -62,24 +72,22 @@ void CheckPcdHeaderCounts(const std::string& path, std::uintmax_t file_bytes) {
     const std::vector<std::uint64_t> v = numbers(words);
     // PCL takes a keyword by its prefix ("POINTS4444" is a POINTS line).
     const auto is = [&](const char* k) { return key.rfind(k, 0) == 0; };
-    if (is("POINTS") && !v.empty()) points = v[0];
-    if (is("WIDTH") && !v.empty()) width = v[0];
-    if (is("HEIGHT") && !v.empty()) height = v[0];
+    if (is("POINTS") && !v.empty()) points = std::max(points, v[0]);
+    if (is("WIDTH") && !v.empty()) width = std::max(width, v[0]);
+    if (is("HEIGHT") && !v.empty()) height = std::max(height, v[0]);
     if (is("SIZE")) sizes = v;
     if (is("COUNT")) counts = v;
+    step = std::max(step, point_step());
     if (is("DATA")) break;
-  }
-  for (std::size_t i = 0; i < sizes.size(); ++i) {
-    step += std::min<std::uint64_t>(sizes[i], 1u << 16) *
-            std::min<std::uint64_t>(i < counts.size() ? counts[i] : 1, 1u << 24);
   }
   const std::uint64_t announced = std::max(
       points, std::min<std::uint64_t>(width, 1u << 31) * std::min<std::uint64_t>(height, 1u << 31));
   const std::uint64_t limit = 100 * std::uint64_t{file_bytes};
   if (announced > limit || (step > 0 && announced > limit / step)) {
-    throw PcdProblem(PcdStatus::kBadHeader, "header promises " + std::to_string(announced) + " points of " +
-                std::to_string(step) +
-                " bytes, more than the file can hold (truncated or malformed)");
+    throw PcdProblem{PcdStatus::kBadHeader,
+                     "header promises " + std::to_string(announced) + " points of " +
+                         std::to_string(step) +
+                         " bytes, more than the file can hold (truncated or malformed)"};
   }
 }
 
@@ -87,7 +95,7 @@ pcl::PointCloud<pcl::PointXYZ> ReadGuarded(const std::string& path, std::int32_t
                                            std::int32_t expected_height) {
   std::error_code ec;
   const std::uintmax_t file_bytes = std::filesystem::file_size(path, ec);
-  if (ec || file_bytes == 0) throw PcdProblem(PcdStatus::kBadHeader, "empty or unreadable file");
+  if (ec || file_bytes == 0) throw PcdProblem{PcdStatus::kBadHeader, "empty or unreadable file"};
   CheckPcdHeaderCounts(path, file_bytes);
   pcl::PCLPointCloud2 header;
   pcl::PCDReader reader;
@@ -97,11 +105,11 @@ pcl::PointCloud<pcl::PointXYZ> ReadGuarded(const std::string& path, std::int32_t
   unsigned int data_start = 0;
   try {
     if (reader.readHeader(path, header, origin, orientation, version, data_type, data_start) != 0) {
-      throw PcdProblem(PcdStatus::kBadHeader, "not a readable PCD file (bad header)");
+      throw PcdProblem{PcdStatus::kBadHeader, "not a readable PCD file (bad header)"};
     }
   } catch (const std::exception& e) {
-    throw PcdProblem(PcdStatus::kBadHeader,
-                     std::string("not a readable PCD file (bad header: ") + e.what() + ")");
+    throw PcdProblem{PcdStatus::kBadHeader,
+                     std::string("not a readable PCD file (bad header: ") + e.what() + ")"};
   }
   bool has_x = false, has_y = false, has_z = false;
   for (const auto& f : header.fields) {
@@ -109,7 +117,7 @@ pcl::PointCloud<pcl::PointXYZ> ReadGuarded(const std::string& path, std::int32_t
     has_y = has_y || f.name == "y";
     has_z = has_z || f.name == "z";
   }
-  if (!(has_x && has_y && has_z)) throw PcdProblem(PcdStatus::kNoXyz, "PCD lacks x, y, z fields");
+  if (!(has_x && has_y && has_z)) throw PcdProblem{PcdStatus::kNoXyz, "PCD lacks x, y, z fields"};
   // PCL's conversion to x, y, z floats trusts the header's layout (it copies point_step bytes
   // a point, reading past the data when SIZE, TYPE and COUNT disagree), so the layout is checked
   // here: known types of their own size, x, y, z single float32 values, the sizes summing to a
@@ -119,36 +127,43 @@ pcl::PointCloud<pcl::PointXYZ> ReadGuarded(const std::string& path, std::int32_t
     static constexpr int kTypeBytes[] = {0, 1, 1, 2, 2, 4, 4, 4, 8};  // PCLPointField::INT8..
     const bool known = f.datatype >= 1 && f.datatype <= 8;
     if (!known || f.count < 1) {
-      throw PcdProblem(PcdStatus::kBadData, "PCD field \"" + f.name + "\" has no known TYPE and SIZE or COUNT");
+      throw PcdProblem{PcdStatus::kBadData,
+                       "PCD field \"" + f.name + "\" has no known TYPE and SIZE or COUNT"};
     }
     if ((f.name == "x" || f.name == "y" || f.name == "z") &&
         (f.datatype != pcl::PCLPointField::FLOAT32 || f.count != 1)) {
-      throw PcdProblem(PcdStatus::kBadData, "PCD field " + f.name + " must be one 4-byte float (TYPE F, SIZE 4)");
+      throw PcdProblem{PcdStatus::kBadData,
+                       "PCD field " + f.name + " must be one 4-byte float (TYPE F, SIZE 4)"};
     }
     if (f.offset != layout) {
-      throw PcdProblem(PcdStatus::kBadData, "PCD field \"" + f.name + "\": SIZE and COUNT disagree with the layout");
+      throw PcdProblem{PcdStatus::kBadData,
+                       "PCD field \"" + f.name + "\": SIZE and COUNT disagree with the layout"};
     }
     layout += std::uint64_t{f.count} * kTypeBytes[f.datatype];
   }
   if (layout != header.point_step) {
-    throw PcdProblem(PcdStatus::kBadData, "PCD fields take " + std::to_string(layout) +
-                " bytes a point, the header " + std::to_string(header.point_step));
+    throw PcdProblem{PcdStatus::kBadData, "PCD fields take " + std::to_string(layout) +
+                                              " bytes a point, the header " +
+                                              std::to_string(header.point_step)};
   }
   if (expected_width > 0 && (static_cast<std::int64_t>(header.width) != expected_width ||
                              static_cast<std::int64_t>(header.height) != expected_height)) {
-    throw PcdProblem(PcdStatus::kBadData, "organised cloud must be " + std::to_string(expected_width) + " x " +
-                std::to_string(expected_height) + " (the camera's image), got " +
-                std::to_string(header.width) + " x " + std::to_string(header.height));
+    throw PcdProblem{PcdStatus::kBadData,
+                     "organised cloud must be " + std::to_string(expected_width) + " x " +
+                         std::to_string(expected_height) + " (the camera's image), got " +
+                         std::to_string(header.width) + " x " + std::to_string(header.height)};
   }
   const std::uint64_t points = std::uint64_t{header.width} * header.height;
-  if (points == 0) throw PcdProblem(PcdStatus::kBadData, "point cloud is empty");
+  if (points == 0) throw PcdProblem{PcdStatus::kBadData, "point cloud is empty"};
   // POINTS sized the data buffer, WIDTH x HEIGHT is what PCL's conversion copies out of it.
   if (header.data.size() != points * header.point_step ||
       header.row_step != std::uint64_t{header.point_step} * header.width) {
-    throw PcdProblem(PcdStatus::kBadData, "PCD header: POINTS " +
-                std::to_string(header.data.size() / std::max<std::uint32_t>(header.point_step, 1)) +
-                " disagrees with WIDTH x HEIGHT " + std::to_string(header.width) + " x " +
-                std::to_string(header.height));
+    throw PcdProblem{
+        PcdStatus::kBadData,
+        "PCD header: POINTS " +
+            std::to_string(header.data.size() / std::max<std::uint32_t>(header.point_step, 1)) +
+            " disagrees with WIDTH x HEIGHT " + std::to_string(header.width) + " x " +
+            std::to_string(header.height)};
   }
   // What the file can hold: binary data point_step bytes a point, ASCII at least two characters
   // a value, LZF-compressed data (DATA binary_compressed) at most about 100 times its size.
@@ -158,8 +173,9 @@ pcl::PointCloud<pcl::PointXYZ> ReadGuarded(const std::string& path, std::int32_t
                                  : data_type == 1 ? bytes / step
                                                   : 100 * bytes / step;
   if (points > capacity) {
-    throw PcdProblem(PcdStatus::kBadData, "header promises " + std::to_string(points) +
-                " points, more than the file can hold (truncated or malformed)");
+    throw PcdProblem{PcdStatus::kBadData,
+                     "header promises " + std::to_string(points) +
+                         " points, more than the file can hold (truncated or malformed)"};
   }
   if (data_type == 2) {
     // DATA binary_compressed starts with the compressed and the uncompressed size (uint32, little
@@ -173,23 +189,25 @@ pcl::PointCloud<pcl::PointXYZ> ReadGuarded(const std::string& path, std::int32_t
              std::uint64_t{sizes[at + 2]} << 16 | std::uint64_t{sizes[at + 3]} << 24;
     };
     if (!in || le32(0) + 8 > bytes || le32(4) != points * header.point_step) {
-      throw PcdProblem(PcdStatus::kBadData, "compressed PCD data: sizes " + std::to_string(le32(0)) + " and " +
-                  std::to_string(le32(4)) + " bytes do not match the file and its " +
-                  std::to_string(points) + " points (truncated or malformed)");
+      throw PcdProblem{PcdStatus::kBadData,
+                       "compressed PCD data: sizes " + std::to_string(le32(0)) + " and " +
+                           std::to_string(le32(4)) + " bytes do not match the file and its " +
+                           std::to_string(points) + " points (truncated or malformed)"};
     }
   }
   pcl::PointCloud<pcl::PointXYZ> cloud;
   try {
     if (reader.read(path, cloud) != 0) {
-      throw PcdProblem(PcdStatus::kBadData, "PCD data is truncated or malformed");
+      throw PcdProblem{PcdStatus::kBadData, "PCD data is truncated or malformed"};
     }
   } catch (const std::exception& e) {
-    throw PcdProblem(PcdStatus::kBadData,
-                     std::string("PCD data is truncated or malformed (") + e.what() + ")");
+    throw PcdProblem{PcdStatus::kBadData,
+                     std::string("PCD data is truncated or malformed (") + e.what() + ")"};
   }
   if (cloud.size() != points) {
-    throw PcdProblem(PcdStatus::kBadData, "PCD holds " + std::to_string(cloud.size()) +
-                " points, its header promises " + std::to_string(points));
+    throw PcdProblem{PcdStatus::kBadData, "PCD holds " + std::to_string(cloud.size()) +
+                                              " points, its header promises " +
+                                              std::to_string(points)};
   }
   return cloud;
 }
@@ -223,13 +241,25 @@ PcdStatus ReadPcdXyz(const std::string& path, std::int32_t expected_width,
 }
 
 PcdStatus WritePcdXyz(const std::string& path, const std::vector<float>& xyz, std::uint32_t width,
-                      std::uint32_t height, bool dense) {
+                      std::uint32_t height, bool dense, PcdEncoding encoding) {
   pcl::PointCloud<pcl::PointXYZ> cloud(width, height);
   for (std::size_t i = 0; i < cloud.size() && 3 * i + 2 < xyz.size(); ++i) {
     cloud[i] = pcl::PointXYZ(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
   }
   cloud.is_dense = dense;
-  return pcl::io::savePCDFileBinary(path, cloud) == 0 ? PcdStatus::kOk : PcdStatus::kWriteFailed;
+  int status = -1;
+  switch (encoding) {
+    case PcdEncoding::kBinary:
+      status = pcl::io::savePCDFileBinary(path, cloud);
+      break;
+    case PcdEncoding::kAscii:
+      status = pcl::io::savePCDFileASCII(path, cloud);
+      break;
+    case PcdEncoding::kBinaryCompressed:
+      status = pcl::io::savePCDFileBinaryCompressed(path, cloud);
+      break;
+  }
+  return status == 0 ? PcdStatus::kOk : PcdStatus::kWriteFailed;
 }
 
 IsaWorld World() { return BODYSPACE_THIS_ISA_WORLD("io baseline", kInterfaceBytes); }

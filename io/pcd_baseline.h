@@ -34,9 +34,14 @@ struct PcdCloud {
 // the header before the data is read.
 BODYSPACE_BASELINE_API PcdStatus ReadPcdXyz(const std::string& path, std::int32_t expected_width,
                                             std::int32_t expected_height, PcdCloud* cloud);
-// Binary PCD of `xyz.size() / 3` points as a width x height cloud.
+// PCL's three encodings of the DATA line. Our writers use binary; the others are for tests and
+// fuzz seeds, which may not include PCL themselves.
+enum class PcdEncoding : std::int32_t { kBinary = 0, kAscii, kBinaryCompressed };
+
+// PCD of `xyz.size() / 3` points as a width x height cloud.
 BODYSPACE_BASELINE_API PcdStatus WritePcdXyz(const std::string& path, const std::vector<float>& xyz,
-                                             std::uint32_t width, std::uint32_t height, bool dense);
+                                             std::uint32_t width, std::uint32_t height, bool dense,
+                                             PcdEncoding encoding = PcdEncoding::kBinary);
 
 // The world this library was compiled in; `interface_bytes` covers PcdCloud.
 BODYSPACE_BASELINE_API IsaWorld World();

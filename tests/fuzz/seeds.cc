@@ -1,8 +1,6 @@
 // bodyspace_fuzz_seeds OUT: the seed corpora that come from the writers (OUT/<target>/...), so
 // the seeds follow the formats as they change. tests/fuzz/run adds the files of the source tree
 // (reference cells, URDFs, baselines, the tests' inline documents).
-#include <pcl/io/pcd_io.h>
-#include <pcl/point_types.h>
 
 #include <filesystem>
 #include <fstream>
@@ -10,12 +8,14 @@
 #include <iterator>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include "hw/simple_message.h"
 #include "io/babble_log.h"
 #include "io/body_model_format.h"
 #include "io/frame_format.h"
 #include "io/manifest.h"
+#include "io/pcd_baseline.h"
 #include "io/point_cloud.h"
 #include "io/reward_field_format.h"
 #include "io/space_map_format.h"
@@ -121,11 +121,13 @@ void FrameAndClouds(const fs::path& work) {
   for (int i = 0; i < 5; ++i) points.row(i) << 0.1 * i, -0.2, 0.3 + 0.01 * i;
   io::WritePcd((work / "binary.pcd").string(), points);
   Seed("pcd_fuzz", "binary.pcd", Slurp(work / "binary.pcd"));
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  for (int i = 0; i < 5; ++i) cloud.push_back(pcl::PointXYZ(0.1f * i, -0.2f, 0.3f));
-  pcl::io::savePCDFileASCII((work / "ascii.pcd").string(), cloud);
+  std::vector<float> xyz;
+  for (int i = 0; i < 5; ++i) xyz.insert(xyz.end(), {0.1f * i, -0.2f, 0.3f});
+  io::baseline::WritePcdXyz((work / "ascii.pcd").string(), xyz, 5, 1, true,
+                            io::baseline::PcdEncoding::kAscii);
   Seed("pcd_fuzz", "ascii.pcd", Slurp(work / "ascii.pcd"));
-  pcl::io::savePCDFileBinaryCompressed((work / "compressed.pcd").string(), cloud);
+  io::baseline::WritePcdXyz((work / "compressed.pcd").string(), xyz, 5, 1, true,
+                            io::baseline::PcdEncoding::kBinaryCompressed);
   Seed("pcd_fuzz", "compressed.pcd", Slurp(work / "compressed.pcd"));
 }
 

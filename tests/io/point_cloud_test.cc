@@ -2,14 +2,15 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/point_types.h>
 
 #include <fstream>
+#include <utility>
+#include <vector>
 
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/frame_format.h"
+#include "io/pcd_baseline.h"
 #include "tests/io/test_dir.h"
 
 namespace bodyspace::io {
@@ -38,11 +39,15 @@ TEST(Pcd, RoundTripKeepsOrderAndFloatPrecision) {
 // The checks before PCL reads (layout, sizes) accept what PCL writes in each of its encodings.
 TEST(Pcd, ReadsAsciiBinaryAndCompressed) {
   testing::TestDir dir;
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  for (int i = 0; i < 5; ++i) cloud.push_back(pcl::PointXYZ(0.1f * i, -0.2f, 0.3f));
-  pcl::io::savePCDFileASCII(dir / "a.pcd", cloud);
-  pcl::io::savePCDFileBinary(dir / "b.pcd", cloud);
-  pcl::io::savePCDFileBinaryCompressed(dir / "c.pcd", cloud);
+  std::vector<float> xyz;
+  for (int i = 0; i < 5; ++i) xyz.insert(xyz.end(), {0.1f * i, -0.2f, 0.3f});
+  using baseline::PcdEncoding;
+  for (const auto& [name, encoding] :
+       {std::pair{"a.pcd", PcdEncoding::kAscii}, std::pair{"b.pcd", PcdEncoding::kBinary},
+        std::pair{"c.pcd", PcdEncoding::kBinaryCompressed}}) {
+    ASSERT_EQ(baseline::WritePcdXyz(dir / name, xyz, 5, 1, true, encoding),
+              baseline::PcdStatus::kOk);
+  }
   for (const char* name : {"a.pcd", "b.pcd", "c.pcd"}) {
     const Points3 p = ReadPcd(dir / name);
     ASSERT_EQ(p.rows(), 5) << name;
@@ -227,6 +232,27 @@ TEST(Pcd, FuzzFoundKeywordByPrefix) {
                               "POINTS4444444444444444\r444444444444444444DATA44444444\r4444\n"
                               "DATA binary\n0123456789ab"));
   EXPECT_THAT(ErrorOf(dir / "prefix.pcd"), HasSubstr("prefix.pcd: header promises"));
+}
+
+// Found by tests/fuzz/pcd_fuzz (a timeout): a second POINTS line, after a first of 14 million
+// points, hid the first from the header check, and PCL's readHeader sized its buffer for each
+// (over 30 s under ASan for a 250-byte file).
+TEST(Pcd, FuzzFoundPointsGivenTwice) {
+  testing::TestDir dir;
+  static constexpr char kPcd[] =
+      "# .PLDS x y\n"
+      "FIELDS \000\077\000\000\000\077\000\000\000\077\000\000\077\000l\000\000\077\000\000\000"
+      "\077\017\001\000\000t C\077\000\000\000\077\000\000\000IELDS \357 y# .PCD v\327.7 - Pkin"
+      "t Cloud Data fia file\363\377\377\377\377\377\377\377\377\377\377\377\377x t Clx y# .PCD"
+      "IEL\000\000\000\000\000\000\000\000\000\000\000\000DS x y \000\000`@\000\022# . z\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\n"
+      "POINTS 14444444=2\n"
+      "0 0 0\n"
+      "POINTS 12\000\000D\000\000\000\077\200\000\000\077\000\000\000\077\000\000\000\077\000"
+      "\000\000\000\000IJT";
+  WriteFileAtomic(dir / "twice.pcd", std::string(kPcd, sizeof(kPcd) - 1));
+  EXPECT_THAT(ErrorOf(dir / "twice.pcd"), HasSubstr("twice.pcd: header promises 14444444 points"));
+  EXPECT_THAT(OrganisedErrorOf(dir / "twice.pcd"), HasSubstr("twice.pcd: header promises"));
 }
 
 }  // namespace
