@@ -516,8 +516,12 @@ RegressSummary RunRegress(const RegressOptions& options) {
     Require(fs::exists(options.work_dir / kWorkMarker), options.work_dir.string(),
             "exists and is not a regress work directory (no " + std::string(kWorkMarker) +
                 "); name another --work or remove it");
-    fs::remove_all(options.work_dir, ec);
-    if (ec) throw Error(options.work_dir.string() + ": cannot remove: " + ec.message());
+    // Renamed aside before it is removed: a run killed while removing would otherwise leave
+    // the earlier run's artifacts half deleted under their final names.
+    const fs::path old = TemporarySibling(options.work_dir);
+    fs::rename(options.work_dir, old, ec);
+    if (ec) throw Error(options.work_dir.string() + ": cannot replace: " + ec.message());
+    fs::remove_all(old, ec);
   }
   fs::create_directories(options.work_dir / "logs", ec);
   if (ec) throw Error(options.work_dir.string() + ": " + ec.message());
