@@ -92,6 +92,8 @@ SAN_CXX       ?= clang++-14
 SAN_CC        ?= clang-14
 SANITIZE_BUILD ?= all
 SANITIZE_LABELS ?= .
+# A ctest name regex of tests to leave out of test-sanitize (CI leaves out hw/'s slowest).
+SANITIZE_EXCLUDE ?=
 # The threaded parts: learn/'s LM kernels (OpenMP), the artifact store, the arm drivers. TSan
 # learns OpenMP's synchronisation from LLVM's Archer tool (libarcher, OMP_TOOL_LIBRARIES);
 # OpenBLAS is left out (its threads are libgomp's, which TSan cannot see into).
@@ -120,7 +122,8 @@ test-sanitize:
 	@cmake -S . -B $(ASAN_DIR) $(SAN_CMAKE) -DBODYSPACE_SANITIZE=address -DBODYSPACE_BUILD_TESTS=ON \
 	  > $(ASAN_DIR)/configure.log 2>&1 || { cat $(ASAN_DIR)/configure.log; exit 1; }
 	@cmake --build $(ASAN_DIR) -j $(JOBS) --target $(SANITIZE_BUILD)
-	@cd $(ASAN_DIR) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) --timeout 1800 -L '$(SANITIZE_LABELS)'
+	@cd $(ASAN_DIR) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) --timeout 1800 -L '$(SANITIZE_LABELS)' \
+	  $(if $(SANITIZE_EXCLUDE),-E '$(SANITIZE_EXCLUDE)')
 
 test-tsan:
 	@mkdir -p $(TSAN_DIR)
