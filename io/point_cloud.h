@@ -18,8 +18,9 @@ Points3 ReadPcd(const std::string& path, bool drop_non_finite = false);
 namespace baseline {
 enum class PcdStatus : std::int32_t;
 }
-// Throws Error naming `path` unless `status` (of io/pcd_baseline.h, which reads PCD through PCL
-// behind the ISA firewall) is kOk.
-void ThrowPcdStatus(const std::string& path, baseline::PcdStatus status);
+// Throws Error naming `path` and the `problem` unless `status` (of io/pcd_baseline.h, which reads
+// PCD through PCL behind the ISA firewall) is kOk.
+void ThrowPcdStatus(const std::string& path, baseline::PcdStatus status,
+                    const std::string& problem = "");
 
 }  // namespace bodyspace::io

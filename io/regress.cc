@@ -375,8 +375,9 @@ Baseline ReadBaseline(const std::string& path) {
   Baseline b;
   b.profile = f.String("profile");
   Require(b.profile == "quick" || b.profile == "full", path, "profile must be quick or full");
+  Require(f.Has("entries") && f.raw().at("entries").is_object(), path,
+          "entries: must be an object");
   const json& entries = f.raw().at("entries");
-  Require(entries.is_object(), path, "entries: must be an object");
   for (auto it = entries.begin(); it != entries.end(); ++it) {
     const std::string where = path + ": entries." + it.key();
     Require(it.value().is_object() && it.value().contains("value"), where,
@@ -524,8 +525,12 @@ RegressSummary RunRegress(const RegressOptions& options) {
     Require(fs::exists(options.work_dir / kWorkMarker), options.work_dir.string(),
             "exists and is not a regress work directory (no " + std::string(kWorkMarker) +
                 "); name another --work or remove it");
-    fs::remove_all(options.work_dir, ec);
-    if (ec) throw Error(options.work_dir.string() + ": cannot remove: " + ec.message());
+    // Renamed aside before it is removed: a run killed while removing would otherwise leave
+    // the earlier run's artifacts half deleted under their final names.
+    const fs::path old = TemporarySibling(options.work_dir);
+    fs::rename(options.work_dir, old, ec);
+    if (ec) throw Error(options.work_dir.string() + ": cannot replace: " + ec.message());
+    fs::remove_all(old, ec);
   }
   fs::create_directories(options.work_dir / "logs", ec);
   if (ec) throw Error(options.work_dir.string() + ": " + ec.message());

@@ -147,6 +147,12 @@ TEST(Regress, BaselineRoundTripsAndBadFilesFailClearly) {
   fails(R"({"format": "bodyspace.regress-baseline/1", "profile": "quick",
             "entries": {"k": {"value": 1, "floor": "yes"}}})",
         "entries.k: floor must be true or false");
+  // Both escaped as nlohmann exceptions (out_of_range 403, type_error 302), not Errors.
+  fails(R"({"format": "bodyspace.regress-baseline/1", "profile": "quick"})",
+        "bad.json: entries: must be an object");
+  fails(R"({"format": "bodyspace.regress-baseline/1", "profile": "quick",
+            "entries": {"k": {"value": "abc", "digest": "yes"}}})",
+        "bad.json: entries.k: digest must be true or false");
 }
 
 // A plan that keeps the arms further apart is not a regression, one that brings them closer
