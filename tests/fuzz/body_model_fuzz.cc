@@ -1,18 +1,5 @@
 // body_model.txt (bodyspace.body-model/1).
-#include <sstream>
-
 #include "io/body_model_format.h"
 #include "tests/fuzz/fuzz_util.h"
 
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  bodyspace::fuzz::Quiet();
-  return 0;
-}
-
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  bodyspace::fuzz::ExpectOnlyError([&] {
-    std::istringstream in(bodyspace::fuzz::AsString(data, size));
-    bodyspace::io::ReadBodyModel(in, "fuzz/body_model.txt");
-  });
-  return 0;
-}
+BODYSPACE_FUZZ_STREAM_READER(bodyspace::io::ReadBodyModel(in, "fuzz/body_model.txt"))

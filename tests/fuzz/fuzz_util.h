@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <system_error>
 
@@ -60,3 +61,18 @@ void ExpectOnlyError(F&& read) {
 }
 
 }  // namespace bodyspace::fuzz
+
+// The whole of a target whose reader takes a stream named `in` (and a source name for its
+// errors): `call` reads it, e.g. BODYSPACE_FUZZ_STREAM_READER(io::ReadProgram(in, "p.json")).
+#define BODYSPACE_FUZZ_STREAM_READER(call)                                            \
+  extern "C" int LLVMFuzzerInitialize(int*, char***) {                                \
+    bodyspace::fuzz::Quiet();                                                         \
+    return 0;                                                                         \
+  }                                                                                   \
+  extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) { \
+    bodyspace::fuzz::ExpectOnlyError([&] {                                            \
+      std::istringstream in(bodyspace::fuzz::AsString(data, size));                   \
+      call;                                                                           \
+    });                                                                               \
+    return 0;                                                                         \
+  }
