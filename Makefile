@@ -141,7 +141,7 @@ test-tsan:
 	@mkdir -p $(TSAN_DIR)
 	@cmake -S . -B $(TSAN_DIR) $(SAN_CMAKE) -DBODYSPACE_SANITIZE=thread -DBODYSPACE_OPENBLAS=OFF \
 	  > $(TSAN_DIR)/configure.log 2>&1 || { cat $(TSAN_DIR)/configure.log; exit 1; }
-	@cmake --build $(TSAN_DIR) -j $(JOBS) --target $(TSAN_BUILD)
+	@$(SAN_ENV) cmake --build $(TSAN_DIR) -j $(JOBS) --target $(TSAN_BUILD)
 	@cd $(TSAN_DIR) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) --timeout 1800 -R '$(TSAN_TESTS)'
 
 format:
