@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <regex>
 #include <sstream>
+#include <utility>
 
 #include "io/atomic_file.h"
 #include "io/catalogue.h"
@@ -274,12 +275,12 @@ Baseline ReadBaseline(const std::string& path) {
               std::string(k) + " must be a number >= 0");
       (std::string(k) == "abs" ? e.abs : e.rel) = t.get<double>();
     }
-    for (const char* k : {"digest", "floor", "effort"}) {
+    for (auto [k, flag] : {std::pair<const char*, bool*>{"digest", &e.digest},
+                           {"floor", &e.floor},
+                           {"effort", &e.effort}}) {
       if (!it.value().contains(k)) continue;
       Require(it.value().at(k).is_boolean(), where, std::string(k) + " must be true or false");
-      const bool flag = it.value().at(k).get<bool>();
-      const std::string name = k;
-      (name == "digest" ? e.digest : name == "floor" ? e.floor : e.effort) = flag;
+      *flag = it.value().at(k).get<bool>();
     }
     b.entries[it.key()] = e;
   }
