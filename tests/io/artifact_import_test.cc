@@ -15,20 +15,14 @@
 #include "io/error.h"
 #include "io/manifest.h"
 #include "io/sha256.h"
+#include "tests/io/make_artifact.h"
 #include "tests/io/test_dir.h"
 
 namespace bodyspace::io {
 namespace {
 namespace fs = std::filesystem;
+using testing::MakeArtifact;
 using testing::TestDir;
-
-fs::path MakeArtifact(const fs::path& dir, const std::string& kind, const std::string& content,
-                      const std::vector<fs::path>& inputs = {}) {
-  ArtifactWriter w(dir, kind, false);
-  WriteFileAtomic(w.PathFor("data.txt"), content);
-  for (std::size_t i = 0; i < inputs.size(); ++i) w.AddInput("in" + std::to_string(i), inputs[i]);
-  return w.Commit();
-}
 
 // Everything a store's registry says, to compare two states.
 std::string Snapshot(const ArtifactStore& store) {

@@ -13,22 +13,14 @@
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/manifest.h"
+#include "tests/io/make_artifact.h"
 #include "tests/io/test_dir.h"
 
 namespace bodyspace::io {
 namespace {
 namespace fs = std::filesystem;
+using testing::MakeArtifact;
 using testing::TestDir;
-
-// An artifact of `kind` with one file of `content`, made from `inputs` (artifact directories).
-fs::path MakeArtifact(const fs::path& dir, const std::string& kind, const std::string& content,
-                      const std::vector<fs::path>& inputs = {}) {
-  ArtifactWriter w(dir, kind, false);
-  WriteFileAtomic(w.PathFor("data.txt"), content);
-  for (std::size_t i = 0; i < inputs.size(); ++i) w.AddInput("in" + std::to_string(i), inputs[i]);
-  w.manifest().metrics = {{"size", content.size()}};
-  return w.Commit();
-}
 
 std::string Slurp(const fs::path& p) { return ReadFile(p); }
 
