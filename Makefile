@@ -91,13 +91,16 @@ sweep: build
 
 # Fuzzing and sanitizers (README "Fuzzing and sanitizers"), each in a build directory of its own.
 # `make fuzz` builds the libFuzzer targets of tests/fuzz with clang (ASan + UBSan) and runs each
-# for FUZZ_SECONDS (FUZZ_TARGETS: a regex over their names); the numbers land in
+# for FUZZ_SECONDS or FUZZ_RUNS executions, whichever comes first, FUZZ_JOBS targets at a time
+# (FUZZ_TARGETS: a regex over their names); the numbers land in
 # $(FUZZ_DIR)/fuzz-summary.{md,json}. `make test-sanitize` builds SANITIZE_BUILD and runs the
 # tests of the folders in SANITIZE_LABELS (a ctest label regex; default every folder) under
 # ASan + UBSan; `make test-tsan` runs TSAN_TESTS (a test name regex) under TSan.
 FUZZ_DIR      ?= build-fuzz
 FUZZ_SECONDS  ?= 60
 FUZZ_TARGETS  ?= .
+FUZZ_RUNS     ?= 10000000
+FUZZ_JOBS     ?= 1
 ASAN_DIR      ?= build-asan
 TSAN_DIR      ?= build-tsan
 SAN_CXX       ?= clang++-14
@@ -127,7 +130,7 @@ fuzz:
 	@cmake -S . -B $(FUZZ_DIR) $(SAN_CMAKE) -DBODYSPACE_FUZZ=ON -DBODYSPACE_BUILD_TESTS=OFF \
 	  > $(FUZZ_DIR)/configure.log 2>&1 || { cat $(FUZZ_DIR)/configure.log; exit 1; }
 	@cmake --build $(FUZZ_DIR) -j $(JOBS) --target fuzz_targets
-	@tests/fuzz/run $(FUZZ_DIR) $(FUZZ_SECONDS) '$(FUZZ_TARGETS)'
+	@tests/fuzz/run $(FUZZ_DIR) $(FUZZ_SECONDS) '$(FUZZ_TARGETS)' --runs $(FUZZ_RUNS) --jobs $(FUZZ_JOBS)
 
 test-sanitize:
 	@mkdir -p $(ASAN_DIR)
