@@ -1,20 +1,15 @@
 #include "hw/cell.h"
 
-#include <sstream>
 #include <utility>
 
 #include "hw/arm_perturbation.h"
 #include "io/error.h"
+#include "io/number_text.h"
 
 namespace bodyspace::hw {
 namespace {
 
-std::string Radians(double v) {
-  std::ostringstream out;
-  out.precision(6);
-  out << v << " rad";
-  return out.str();
-}
+std::string Radians(double v) { return io::NumberText(v) + " rad"; }
 
 // The working range must lie within the URDF limits, and home inside the working range: the
 // URDF is only known here, so io's reader cannot check the first.

@@ -10,6 +10,7 @@
 #include "io/error.h"
 #include "io/manifest.h"
 #include "io/program.h"
+#include "io/staging.h"
 #include "io/val3_writer.h"
 
 namespace bodyspace::hw {
@@ -154,6 +155,7 @@ DeploySummary RunDeploy(const DeployOptions& options) {
   if (ec) throw Error(to.string() + ": cannot create directory: " + ec.message());
 
   // Staged beside its final place so that the rename is atomic (same file system).
+  io::RemoveStaleStaging(summary.folder);
   const fs::path staging = io::TemporarySibling(summary.folder);
   try {
     fs::create_directories(staging);
@@ -162,10 +164,7 @@ DeploySummary RunDeploy(const DeployOptions& options) {
       summary.files.push_back(name);
     }
     if (fs::exists(summary.folder)) {
-      const fs::path old = io::TemporarySibling(summary.folder);
-      fs::rename(summary.folder, old);
-      fs::rename(staging, summary.folder);
-      fs::remove_all(old);
+      io::ReplaceAtomically(staging, summary.folder);
     } else {
       fs::rename(staging, summary.folder);
     }

@@ -3,21 +3,13 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <sstream>
 
 #include "io/error.h"
+#include "io/number_text.h"
 
 namespace bodyspace::hw {
-namespace {
 
-std::string FormatNumber(double v) {
-  std::ostringstream out;
-  out.precision(6);
-  out << v;
-  return out.str();
-}
-
-}  // namespace
+using io::NumberText;
 
 void RobotModel::ComputeDerivedData() {
   acceleration_ = velocity_ / kNominalTimeToMaxVelocity;
@@ -271,14 +263,12 @@ std::string RobotModel::LimitViolation(const Joints& q, double tolerance) const 
   for (int i = 0; i < kNumJoints; ++i) {
     if (!std::isfinite(q[i])) return joint_names_[i] + " is not finite";
     if (q[i] < lower_[i] - tolerance) {
-      return joint_names_[i] + " = " + FormatNumber(q[i]) + " rad is " +
-             FormatNumber(lower_[i] - q[i]) + " rad below its lower limit " +
-             FormatNumber(lower_[i]);
+      return joint_names_[i] + " = " + NumberText(q[i]) + " rad is " +
+             NumberText(lower_[i] - q[i]) + " rad below its lower limit " + NumberText(lower_[i]);
     }
     if (q[i] > upper_[i] + tolerance) {
-      return joint_names_[i] + " = " + FormatNumber(q[i]) + " rad is " +
-             FormatNumber(q[i] - upper_[i]) + " rad above its upper limit " +
-             FormatNumber(upper_[i]);
+      return joint_names_[i] + " = " + NumberText(q[i]) + " rad is " +
+             NumberText(q[i] - upper_[i]) + " rad above its upper limit " + NumberText(upper_[i]);
     }
   }
   return "";

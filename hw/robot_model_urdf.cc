@@ -17,6 +17,7 @@
 #include "hw/mesh_import.h"
 #include "hw/robot_model.h"
 #include "io/error.h"
+#include "io/number_text.h"
 
 namespace bodyspace::hw {
 namespace {
@@ -50,12 +51,7 @@ std::string JointTypeName(int type) {
   }
 }
 
-std::string FormatNumber(double v) {
-  std::ostringstream out;
-  out.precision(6);
-  out << v;
-  return out.str();
-}
+using io::NumberText;
 
 // urdfdom reports why it rejected a file only through console_bridge; collect those lines so
 // the Error can carry them instead of leaving them on stderr. console_bridge's handler is
@@ -247,11 +243,11 @@ RobotModel RobotModel::FromUrdfString(const std::string& xml, const std::string&
     if (!std::isfinite(limits.lower) || !std::isfinite(limits.upper) ||
         !(limits.lower < limits.upper)) {
       throw fail("joint '" + joint->name + "': limits must be finite with lower < upper, got " +
-                 FormatNumber(limits.lower) + " .. " + FormatNumber(limits.upper) + " rad");
+                 NumberText(limits.lower) + " .. " + NumberText(limits.upper) + " rad");
     }
     if (!std::isfinite(limits.velocity) || !(limits.velocity > 0)) {
       throw fail("joint '" + joint->name + "': velocity limit must be > 0 rad/s, got " +
-                 FormatNumber(limits.velocity));
+                 NumberText(limits.velocity));
     }
     m.lower_[i] = limits.lower;
     m.upper_[i] = limits.upper;

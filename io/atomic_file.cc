@@ -3,23 +3,18 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 
 #include "io/error.h"
+#include "io/staging.h"
 
 namespace bodyspace::io {
 namespace fs = std::filesystem;
 
-fs::path TemporarySibling(const fs::path& path) {
-  static std::atomic<unsigned> counter{0};
-  fs::path name = path.filename();
-  name += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-  return path.parent_path() / name;
-}
+fs::path TemporarySibling(const fs::path& path) { return StagingSibling(path, "tmp"); }
 
 namespace {
 
@@ -37,6 +32,8 @@ void EnsureParent(const fs::path& path) {
     fs::create_directories(parent, ec);
     if (ec) throw Error(parent.string() + ": cannot create directory: " + ec.message());
   }
+  // What a killed writer of this name left beside it goes before it can pile up.
+  RemoveStaleStaging(path);
 }
 
 void RenameInto(const fs::path& tmp, const fs::path& path) {

@@ -1,11 +1,8 @@
 #include "io/manifest.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <ctime>
-#include <random>
 
 #include "io/artifact_store.h"
 #include "io/atomic_file.h"
@@ -14,6 +11,7 @@
 #include "io/json_fields.h"
 #include "io/sha256.h"
 #include "io/stage.h"
+#include "io/staging.h"
 
 namespace bodyspace::io {
 namespace fs = std::filesystem;
@@ -146,6 +144,9 @@ ArtifactWriter::ArtifactWriter(fs::path destination, std::string kind, bool over
   if (destination_.empty()) throw Error("artifact: empty output path");
   if (destination_.filename().empty()) destination_ = destination_.parent_path();
   std::error_code ec;
+  // Before the existence check: a replacement killed between its renames put the previous
+  // artifact aside, and this brings it back.
+  RemoveStaleStaging(destination_);
   if (fs::exists(destination_, ec) && !overwrite_) {
     throw Error(destination_.string() + ": already exists (pass --overwrite to replace it)");
   }
@@ -154,10 +155,7 @@ ArtifactWriter::ArtifactWriter(fs::path destination, std::string kind, bool over
     fs::create_directories(parent, ec);
     if (ec) throw Error(parent.string() + ": cannot create directory: " + ec.message());
   }
-  std::random_device rd;
-  fs::path name = destination_.filename();
-  name += ".partial." + std::to_string(::getpid()) + "." + std::to_string(rd() % 1000000);
-  staging_ = destination_.parent_path() / name;
+  staging_ = StagingSibling(destination_, "partial");
   fs::create_directories(staging_, ec);
   if (ec) throw Error(staging_.string() + ": cannot create staging directory: " + ec.message());
   manifest_.kind = std::move(kind);
@@ -197,24 +195,19 @@ fs::path ArtifactWriter::Commit() {
   }
   WriteFileAtomic(staging_ / kManifestFileName, manifest_.ToJson().dump(2) + "\n");
   std::error_code ec;
-  fs::path old;
   if (fs::exists(destination_, ec)) {
     if (!overwrite_) {
       throw Error(destination_.string() + ": appeared while writing (pass --overwrite)");
     }
-    // Move the old artifact aside first so the destination is never half old, half new.
-    old = staging_;
-    old += ".old";
-    fs::rename(destination_, old, ec);
-    if (ec) throw Error(destination_.string() + ": cannot replace: " + ec.message());
-  }
-  fs::rename(staging_, destination_, ec);
-  if (ec) {
-    if (!old.empty()) fs::rename(old, destination_);
-    throw Error(destination_.string() + ": cannot move the artifact into place: " + ec.message());
+    // The destination names the old or the new artifact at every moment, never half of each.
+    ReplaceAtomically(staging_, destination_);
+  } else {
+    fs::rename(staging_, destination_, ec);
+    if (ec) {
+      throw Error(destination_.string() + ": cannot move the artifact into place: " + ec.message());
+    }
   }
   committed_ = true;
-  if (!old.empty()) fs::remove_all(old, ec);
   RegisterInSessionStore(destination_);
   return destination_;
 }

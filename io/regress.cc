@@ -22,6 +22,7 @@
 #include "io/scene.h"
 #include "io/sha256.h"
 #include "io/stable_sort.h"
+#include "io/staging.h"
 
 namespace bodyspace::io {
 namespace fs = std::filesystem;
@@ -400,6 +401,7 @@ RegressSummary RunRegress(const RegressOptions& options) {
   // A fresh run directory: stages refuse to overwrite, and stale outputs must not be compared.
   // Only a directory an earlier run marked as its own is replaced, never anything else.
   std::error_code ec;
+  RemoveStaleStaging(options.work_dir);  // a killed run's earlier work directory, renamed aside
   if (fs::exists(options.work_dir, ec) && !fs::is_empty(options.work_dir, ec)) {
     Require(fs::exists(options.work_dir / kWorkMarker), options.work_dir.string(),
             "exists and is not a regress work directory (no " + std::string(kWorkMarker) +
