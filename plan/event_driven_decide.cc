@@ -61,7 +61,10 @@ std::optional<Session::Choice> Session::Decide(int a, Decision* decision) {
   if (auto planned = NextPlanned(a, decision)) return planned;
   const std::vector<std::pair<double, int>> ranked = Ranked(a, true);
   for (const auto& [score, i] : ranked) decision->ranking.push_back({parts_[i].id, score});
-  for (const auto& [score, i] : ranked) {
+  for (const auto& entry : ranked) {
+    // Not a structured binding: clang before 16 cannot capture one in the lambda below.
+    const double score = entry.first;
+    const int i = entry.second;
     Part& p = parts_[i];
     if (!ReachPoint(a, GraspPoint(p), GraspPrecision(p)).ok) continue;
     std::vector<int> fallback;
