@@ -20,6 +20,10 @@ namespace bodyspace::plan {
 // (hw::MatchToPlannedScene). The numbers reported are that final simulation's. Writes a
 // "bench-plan" artifact: results.json (every run and the per-kind aggregates), results.md (a table
 // per kind and the floors) and box plots (figures/makespan_<kind>.png, figures/ratio.png).
+// The exact reference is searched again without each sub-task the judge rejects in its
+// schedule (fingers beside a packed neighbour), so that its optimum is of a program that
+// passes; it is then optimal over the sub-tasks left, which the run's note names, and may insert
+// fewer parts than a planner that orders around the neighbour (ratios compare equal counts).
 struct PlanBenchOptions {
   std::string cell_path;   // empty: the built-in reference cell
   std::string models_dir;  // <arm>/body and <arm>/space; empty: the neural planner is not run

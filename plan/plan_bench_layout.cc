@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include "hw/interlock.h"
@@ -14,11 +15,15 @@
 #include "io/statistics.h"
 #include "plan/plan_bench_internal.h"
 #include "plan/uncertainty_screen.h"
+#include "plan/verified_planning.h"
 
 // One layout of `bodyspace bench plan` through every planner and the simulator's judgement, and
 // the planning-time-against-size rows.
 namespace bodyspace::plan::bench {
 namespace {
+
+// Searches of the exact reference, each without the sub-tasks the judge rejected before.
+constexpr int kMaxExactRounds = 6;
 
 using io::Median;
 
@@ -242,9 +247,33 @@ std::vector<PlanBenchRun> BenchLayout(const BenchContext& context, datasets::Lay
         r.note = seen_note + r.note;
       }
     } else if (options.run_exact) {
-      const ExactSummary e = SolveExact(cell, seen, options.exact);
-      r.note = seen_note + e.BriefReport();
-      r.planning_time = e.search_time;
+      // The reference over what the engineered cell can do at all: a sub-task the judge
+      // rejects on its own (fingers closing beside a packed neighbour, a carried part against a
+      // stand) is left out and the search runs again, so that the optimum is of a program
+      // that passes. It is the bench's oracle, never emitted: it may ask the judge.
+      std::set<std::string> excluded;
+      std::string left_out;
+      ExactSummary e;
+      double search_time = 0.0;
+      for (int round = 0;; ++round) {
+        e = SolveExact(cell, seen, options.exact, excluded);
+        search_time += e.search_time;
+        if (e.status != ExactStatus::kOptimal && e.status != ExactStatus::kTimeout) break;
+        const hw::SimulationSummary sim = hw::Simulate(cell, judged, e.plan.program, judge);
+        const io::SimViolation* v = sim.FirstViolation();
+        if (sim.ok() || v == nullptr || round >= kMaxExactRounds ||
+            v->kind == io::ViolationKind::kArmArm || v->kind == io::ViolationKind::kDeadlock) {
+          break;
+        }
+        const SubTask* culprit = ViolatingSubTask(e.plan, *v);
+        if (culprit == nullptr) break;
+        const std::string key = AssemblyProblem::Key(culprit->arm_name, culprit->part);
+        if (!excluded.insert(key).second) break;
+        left_out += (left_out.empty() ? "" : ", ") + key;
+      }
+      r.note = seen_note + e.BriefReport() +
+               (left_out.empty() ? "" : "; without " + left_out + ", which the judge rejected");
+      r.planning_time = search_time;
       if (e.status == ExactStatus::kOptimal || e.status == ExactStatus::kTimeout) {
         r.ran = true;
         r.proven = e.proven();

@@ -64,6 +64,31 @@ TEST(PlanBench, WritesResultsForEveryPlannerThatRan) {
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "ratio.png"));
 }
 
+// A layout whose exact optimum, as searched first, closes the fingers beside a packed
+// neighbour: the reference leaves that sub-task out and searches again, and what it reports
+// passes the judge.
+TEST(PlanBench, TheExactReferencePassesTheJudge) {
+  bodyspace::testing::TestDir dir;
+  PlanBenchOptions o;
+  o.kinds = {datasets::LayoutKind::kStructured};
+  o.seeds = 1;
+  o.first_seed = 2;
+  o.out_dir = dir / "bench";
+  o.figures = false;
+  o.exact.time_limit = 3.0;
+  o.engineered.planner.cell.kinematics = EngineeredKinematics::kExact;
+  o.exact.cell.kinematics = EngineeredKinematics::kExact;
+  const PlanBenchSummary s = RunPlanBench(o);
+  ASSERT_EQ(s.status, PlanBenchStatus::kSuccess) << s.message;
+  const PlanBenchRun& exact = s.runs.back();
+  ASSERT_EQ(exact.strategy, "exact");
+  ASSERT_TRUE(exact.ran) << exact.note;
+  EXPECT_TRUE(exact.verified) << exact.verdict;
+  EXPECT_NE(exact.note.find("which the judge rejected"), std::string::npos) << exact.note;
+  EXPECT_LT(exact.inserted, exact.parts);
+  EXPECT_EQ(exact.ratio, 1.0);
+}
+
 // The learnt reward field against the default one on the same scenes, and the
 // warning when the bench's layouts are ones the field was learnt on.
 TEST(PlanBench, ComparesTheLearntRewardFieldWithTheDefault) {
