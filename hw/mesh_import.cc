@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "io/error.h"
+#include "io/path_check.h"
 
 namespace bodyspace::hw {
 namespace fs = std::filesystem;
@@ -112,7 +113,8 @@ std::string ResolveMeshPath(const std::string& filename, const std::string& urdf
     } else if (const char* env = std::getenv("ROS_PACKAGE_PATH"); env != nullptr) {
       for (const std::string& dir : Split(env, ':')) {
         for (const fs::path& candidate : {fs::path(dir) / package, fs::path(dir)}) {
-          if (candidate.filename() == package && fs::is_directory(candidate)) {
+          if (candidate.filename() == package &&
+              io::PathProblem(candidate, io::PathKind::kDirectory).empty()) {
             resolved = candidate / inside;
             break;
           }
@@ -130,9 +132,10 @@ std::string ResolveMeshPath(const std::string& filename, const std::string& urdf
     resolved = filename;
     if (resolved.is_relative()) resolved = fs::path(urdf_path).parent_path() / resolved;
   }
-  if (!fs::is_regular_file(resolved)) {
+  if (const std::string problem = io::PathProblem(resolved, io::PathKind::kFile);
+      !problem.empty()) {
     throw Error(urdf_path + ": mesh '" + filename + "' resolves to " + resolved.string() +
-                ", which does not exist");
+                ", which " + problem);
   }
   return resolved.string();
 }

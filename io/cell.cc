@@ -6,6 +6,7 @@
 
 #include "io/error.h"
 #include "io/json_fields.h"
+#include "io/path_check.h"
 
 #ifndef BODYSPACE_DEFAULT_DATA_DIR
 #define BODYSPACE_DEFAULT_DATA_DIR ""
@@ -116,10 +117,10 @@ CellDescription CellDescriptionFromJson(const json& j, const std::string& source
       }
       fs::path path = dir.get<std::string>();
       if (path.is_relative()) path = base_dir / path;
-      if (!fs::is_directory(path)) {
-        f.Fail("packages", package + ": directory " + path.string() + " does not exist");
+      if (const std::string problem = PathProblem(path, PathKind::kDirectory); !problem.empty()) {
+        f.Fail("packages", package + ": directory " + path.string() + " " + problem);
       }
-      cell.packages[package] = fs::weakly_canonical(path).string();
+      cell.packages[package] = CanonicalOrSelf(path).string();
     }
   }
 
@@ -133,8 +134,10 @@ CellDescription CellDescriptionFromJson(const json& j, const std::string& source
     if (!names.insert(arm.name).second) a.Fail("name", "duplicate arm \"" + arm.name + "\"");
     fs::path urdf = a.String("urdf");
     if (urdf.is_relative()) urdf = base_dir / urdf;
-    if (!fs::exists(urdf)) a.Fail("urdf", "file " + urdf.string() + " does not exist");
-    arm.urdf = fs::weakly_canonical(urdf).string();
+    if (const std::string problem = PathProblem(urdf, PathKind::kFile); !problem.empty()) {
+      a.Fail("urdf", "file " + urdf.string() + " " + problem);
+    }
+    arm.urdf = CanonicalOrSelf(urdf).string();
     const JsonFields base = a.Child("base");
     arm.base_position = base.Vector("position", 3);
     arm.base_yaw = base.NumberIn("yaw", -2 * M_PI, 2 * M_PI);

@@ -9,6 +9,7 @@
 #include "io/code_version.h"  // generated in the build tree
 #include "io/error.h"
 #include "io/json_fields.h"
+#include "io/path_check.h"
 #include "io/sha256.h"
 #include "io/stage.h"
 #include "io/staging.h"
@@ -126,7 +127,9 @@ Manifest ReadAndVerifyArtifact(const fs::path& dir, const std::string& expected_
   }
   for (const auto& f : m.files) {
     const fs::path p = dir / f.name;
-    if (!fs::exists(p)) throw Error(p.string() + ": listed in the manifest but missing");
+    if (const std::string problem = PathProblem(p, PathKind::kFile); !problem.empty()) {
+      throw Error(p.string() + ": listed in the manifest but " + problem);
+    }
     const auto size = fs::file_size(p, ec);
     if (ec || size != f.bytes) {
       throw Error(p.string() + ": size " + std::to_string(size) + " bytes, manifest says " +

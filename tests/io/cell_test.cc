@@ -115,6 +115,21 @@ TEST_F(CellFile, MissingUrdf) {
   EXPECT_THAT(ErrorOf(), HasSubstr("arms[0].urdf: file"));
 }
 
+// Found by cell_fuzz: a name longer than the file system allows made std::filesystem throw
+// its own exception instead of the reader's one line naming the file and the field.
+TEST_F(CellFile, UrdfOrPackageNameTooLongIsAnErrorOfTheFile) {
+  j_["arms"][0]["urdf"] = std::string(300, 'u') + ".urdf";
+  EXPECT_THAT(ErrorOf(), HasSubstr("arms[0].urdf: file"));
+  EXPECT_THAT(ErrorOf(), HasSubstr("cannot be accessed"));
+  j_["arms"][0]["urdf"] = "a.urdf/inside";  // a file as a directory: simply not there
+  EXPECT_THAT(ErrorOf(), HasSubstr("does not exist"));
+  j_["arms"][0]["urdf"] = "a.urdf";
+  j_["packages"] = {{"p", std::string(300, 'p')}};
+  EXPECT_THAT(ErrorOf(), HasSubstr("cannot be accessed"));
+  j_["packages"] = {{"p", "a.urdf"}};
+  EXPECT_THAT(ErrorOf(), HasSubstr("is not a directory"));
+}
+
 TEST_F(CellFile, HomeOutsideRange) {
   j_["arms"][0]["home"][0] = 2.5;
   EXPECT_THAT(ErrorOf(), HasSubstr("outside the working range"));
