@@ -128,7 +128,8 @@ Manifest ReadAndVerifyArtifact(const fs::path& dir, const std::string& expected_
   for (const auto& f : m.files) {
     const fs::path p = dir / f.name;
     if (const std::string problem = PathProblem(p, PathKind::kFile); !problem.empty()) {
-      throw Error(p.string() + ": listed in the manifest but " + problem);
+      throw Error(p.string() + ": listed in the manifest but " +
+                  (problem == "does not exist" ? "missing" : problem));
     }
     const auto size = fs::file_size(p, ec);
     if (ec || size != f.bytes) {
