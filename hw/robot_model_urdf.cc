@@ -1,6 +1,7 @@
 // Loading a RobotModel from its description: the URDF chain, the tool and the collision
 // geometry (primitives and meshes fitted to capsules).
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -87,6 +89,48 @@ urdf::ModelInterfaceSharedPtr ParseWithMessages(const std::string& xml, std::str
   return model;
 }
 
+// urdfdom holds a link's children by shared_ptr: a joint loop (a link its own child, links each
+// other's ancestors) becomes a reference cycle it never frees (found by urdf_fuzz), and what it
+// says of one does not name the joints. Refused here, from the XML, before urdfdom builds it.
+void CheckJointTree(const std::string& xml, const std::function<Error(const std::string&)>& fail) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  const TiXmlElement* robot = doc.Error() ? nullptr : doc.RootElement();
+  if (robot == nullptr) return;  // urdfdom says what is wrong with the XML
+  std::map<std::string, std::pair<std::string, std::string>> parent_of;  // child -> parent, joint
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j != nullptr;
+       j = j->NextSiblingElement("joint")) {
+    const TiXmlElement* p = j->FirstChildElement("parent");
+    const TiXmlElement* c = j->FirstChildElement("child");
+    if (p == nullptr || c == nullptr || p->Attribute("link") == nullptr ||
+        c->Attribute("link") == nullptr) {
+      continue;  // urdfdom names what the joint lacks
+    }
+    const std::string joint = j->Attribute("name") != nullptr ? j->Attribute("name") : "";
+    const std::string parent = p->Attribute("link"), child = c->Attribute("link");
+    if (parent == child) {
+      throw fail("joint '" + joint + "' has link '" + child + "' as both parent and child");
+    }
+    const auto [it, fresh] = parent_of.emplace(child, std::make_pair(parent, joint));
+    if (!fresh) {
+      throw fail("link '" + child + "' is the child of two joints, '" + it->second.second +
+                 "' and '" + joint + "'");
+    }
+  }
+  // With one parent each, a loop is a walk up the parents that comes back to where it started.
+  for (const auto& [start, unused] : parent_of) {
+    std::string link = start;
+    for (std::size_t step = 0; step <= parent_of.size(); ++step) {
+      const auto up = parent_of.find(link);
+      if (up == parent_of.end()) break;
+      link = up->second.first;
+      if (link == start) {
+        throw fail("the joints make a loop through link '" + start + "' (a URDF is a tree)");
+      }
+    }
+  }
+}
+
 // A cell-declared tool's shapes ride on the flange frame, like the reference URDFs' gripper
 // link, and become capsules by the URDF primitives' rule (RobotModel::capsules()).
 void AddToolCapsules(const io::ToolDescription& tool, std::vector<LinkCapsule>* capsules) {
@@ -136,6 +180,7 @@ RobotModel RobotModel::FromUrdfString(const std::string& xml, const std::string&
                                       const RobotLoadOptions& options) {
   const auto fail = [&](const std::string& what) -> Error { return Error(source + ": " + what); };
   if (xml.find_first_not_of(" \t\r\n") == std::string::npos) throw fail("the URDF is empty");
+  CheckJointTree(xml, fail);
   std::string messages;
   const urdf::ModelInterfaceSharedPtr model = ParseWithMessages(xml, &messages);
   if (!model) {

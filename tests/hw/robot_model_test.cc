@@ -424,6 +424,25 @@ TEST_F(BrokenUrdfTest, MissingJoint) {
   EXPECT_THAT(message, ::testing::AnyOf(HasSubstr("not a valid URDF"), HasSubstr("j3")));
 }
 
+// Found by urdf_fuzz: a joint loop became a reference cycle inside urdfdom (a leak) and an
+// error that named no joint. Each kind of loop is refused, naming the joints.
+TEST_F(BrokenUrdfTest, JointLoopsAreRefusedNamingTheJoints) {
+  const std::string self =
+      Write("self.urdf", Replace(good_, "<parent link=\"link_1\"/>\n    <child link=\"link_2\"/>",
+                                 "<parent link=\"link_1\"/>\n    <child link=\"link_1\"/>"));
+  EXPECT_THAT(ErrorLoading(self),
+              HasSubstr(self + ": joint 'j2' has link 'link_1' as both parent and child"));
+  const std::string two = Write(
+      "two_parents.urdf", Replace(good_, "<parent link=\"link_2\"/>\n    <child link=\"link_3\"/>",
+                                  "<parent link=\"link_3\"/>\n    <child link=\"link_2\"/>"));
+  EXPECT_THAT(ErrorLoading(two),
+              HasSubstr(two + ": link 'link_2' is the child of two joints, 'j2' and 'j3'"));
+  const std::string loop = Write(
+      "loop.urdf", Replace(good_, "<parent link=\"base_link\"/>\n    <child link=\"link_1\"/>",
+                           "<parent link=\"link_2\"/>\n    <child link=\"link_1\"/>"));
+  EXPECT_THAT(ErrorLoading(loop), HasSubstr(loop + ": the joints make a loop through link"));
+}
+
 TEST_F(BrokenUrdfTest, TooFewRevoluteJoints) {
   // j4 made fixed: the chain then holds five revolute joints.
   std::string text =
