@@ -174,7 +174,10 @@ TEST(PaperGngTest, DeterministicForASeed) {
   ASSERT_EQ(ma.num_edges(), mb.num_edges());
   EXPECT_EQ(ma.weights(), mb.weights());
   b.seed = 6;
-  EXPECT_NE(Train(b, points).weights(), ma.weights());
+  // Another seed may grow another number of neurons: Eigen compares equal sizes only (its
+  // assertion caught this in the sanitizer build; without it the comparison reads past the end).
+  const SpaceMap mc = Train(b, points);
+  EXPECT_TRUE(mc.weights().rows() != ma.weights().rows() || mc.weights() != ma.weights());
 }
 
 TEST(PaperGngTest, SuccessiveWinnerEdgesFollowTheMovement) {
