@@ -64,15 +64,16 @@ TEST(PlanBench, WritesResultsForEveryPlannerThatRan) {
   EXPECT_TRUE(std::filesystem::exists(out / "figures" / "ratio.png"));
 }
 
-// A layout whose exact optimum, as searched first, closes the fingers beside a packed
-// neighbour: the reference leaves that sub-task out and searches again, and what it reports
-// passes the judge.
+// Layouts whose exact optimum, as searched first, closes the fingers beside a packed
+// neighbour (structured 2 and scattered 1 with gcc's arithmetic; which ones depends on the
+// compiler's): the reference leaves such a sub-task out and searches again, and what it
+// reports passes the judge on every layout.
 TEST(PlanBench, TheExactReferencePassesTheJudge) {
   bodyspace::testing::TestDir dir;
   PlanBenchOptions o;
-  o.kinds = {datasets::LayoutKind::kStructured};
-  o.seeds = 1;
-  o.first_seed = 2;
+  o.kinds = {datasets::LayoutKind::kStructured, datasets::LayoutKind::kScattered};
+  o.seeds = 2;
+  o.first_seed = 1;
   o.out_dir = dir / "bench";
   o.figures = false;
   o.exact.time_limit = 3.0;
@@ -80,13 +81,16 @@ TEST(PlanBench, TheExactReferencePassesTheJudge) {
   o.exact.cell.kinematics = EngineeredKinematics::kExact;
   const PlanBenchSummary s = RunPlanBench(o);
   ASSERT_EQ(s.status, PlanBenchStatus::kSuccess) << s.message;
-  const PlanBenchRun& exact = s.runs.back();
-  ASSERT_EQ(exact.strategy, "exact");
-  ASSERT_TRUE(exact.ran) << exact.note;
-  EXPECT_TRUE(exact.verified) << exact.verdict;
-  EXPECT_NE(exact.note.find("which the judge rejected"), std::string::npos) << exact.note;
-  EXPECT_LT(exact.inserted, exact.parts);
-  EXPECT_EQ(exact.ratio, 1.0);
+  int exact_runs = 0;
+  for (const PlanBenchRun& r : s.runs) {
+    if (r.strategy != "exact") continue;
+    ++exact_runs;
+    ASSERT_TRUE(r.ran) << r.note;
+    EXPECT_TRUE(r.verified) << r.kind << " " << r.seed << ": " << r.verdict << " (" << r.note
+                            << ")";
+    EXPECT_EQ(r.ratio, 1.0) << r.note;
+  }
+  EXPECT_EQ(exact_runs, 4);
 }
 
 // The learnt reward field against the default one on the same scenes, and the
