@@ -148,6 +148,9 @@ DeploySummary RunDeploy(const DeployOptions& options) {
   }
   const fs::path to(options.to_dir);
   summary.folder = to / summary.application;
+  // Before the existence check, as io::ArtifactWriter does: it may put back the folder a killed
+  // replacement had moved aside.
+  io::RemoveStaleStaging(summary.folder);
   if (fs::exists(summary.folder, ec) && !options.overwrite) {
     throw Error(summary.folder.string() + ": exists; pass --overwrite to replace it");
   }
@@ -155,7 +158,6 @@ DeploySummary RunDeploy(const DeployOptions& options) {
   if (ec) throw Error(to.string() + ": cannot create directory: " + ec.message());
 
   // Staged beside its final place so that the rename is atomic (same file system).
-  io::RemoveStaleStaging(summary.folder);
   const fs::path staging = io::TemporarySibling(summary.folder);
   try {
     fs::create_directories(staging);

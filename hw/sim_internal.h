@@ -104,7 +104,7 @@ class GridWalk {
   const std::vector<std::string>& inserted_into(int object) const {
     return stand_inserted_[object];
   }
-  int parts_inserted() const { return parts_inserted_; }
+  int parts_inserted() const;
 
  private:
   // A grasp or a release, with the gripper's time and the stated TCP checked.
@@ -141,7 +141,6 @@ class GridWalk {
   std::vector<bool> have_tcp_;
   std::vector<std::vector<std::string>> stand_inserted_;
   std::set<std::pair<int, int>> failed_steps_;  // (program arm, step)
-  int parts_inserted_ = 0;
   int queries_ = 0;
   RobotModel::Frames frames_;
 };

@@ -187,7 +187,6 @@ void GridWalk::Apply(const Event& ev) {
     if (result.ok && s.hole) {
       const int h = world_.FindHole(*s.hole);
       stand_inserted_[world_.holes()[h].stand].push_back(s.object + " -> " + *s.hole);
-      ++parts_inserted_;
     }
   }
   const std::string what =
@@ -250,6 +249,12 @@ void GridWalk::Place(int a, const Joints& q, double t) {
     summary_.trace_times[a].push_back(t);
     summary_.tcp_traces[a].push_back(tcp.translation());
   }
+}
+
+int GridWalk::parts_inserted() const {
+  int n = 0;
+  for (const auto& inserted : stand_inserted_) n += static_cast<int>(inserted.size());
+  return n;
 }
 
 std::optional<int> GridWalk::StepAt(int a, double t) {
